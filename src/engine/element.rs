@@ -29,35 +29,159 @@ pub struct BarElement {
     cot: C,
     /// csc κh.
     csc: C,
+    /// `(κh)²`.
+    w: C,
+}
+
+/// `|w|` up to which the entries come from the power series in `w = (κh)²`: the series
+/// of `z cot z` and `z csc z` converge for `|w| < π²` with term ratio → `|w|/π²`, so at
+/// `|w| ≤ 1` the 18 terms below leave a tail under 3e-18. The 3 m elements of the
+/// default mesh have `|w|` ≈ 5e-3 at 19 Hz, up to ≈ 0.9 where the vibration dies.
+const SERIES_LIMIT: f64 = 1.0;
+
+/// Taylor coefficients of `z cot z` in `w = z²`: `(−4)ⁿ B₂ₙ / (2n)!`.
+const ZCOT: [f64; 18] = [
+    1.0,
+    -0.3333333333333333,
+    -0.022222222222222223,
+    -0.0021164021164021165,
+    -0.00021164021164021165,
+    -2.1377799155576935e-05,
+    -2.1644042808063972e-06,
+    -2.1925947851873778e-07,
+    -2.2214608789979678e-08,
+    -2.2507846516808994e-09,
+    -2.2805151204592183e-10,
+    -2.3106432599002624e-11,
+    -2.3411706819824882e-12,
+    -2.3721017400233653e-13,
+    -2.4034415333307705e-14,
+    -2.4351954029183367e-15,
+    -2.4673688045172075e-16,
+    -2.499967277122081e-17,
+];
+
+/// Taylor coefficients of `z csc z` in `w = z²`: `(−1)ⁿ⁺¹ 2 (2²ⁿ⁻¹ − 1) B₂ₙ / (2n)!`.
+const ZCSC: [f64; 18] = [
+    1.0,
+    0.16666666666666666,
+    0.019444444444444445,
+    0.00205026455026455,
+    0.0002099867724867725,
+    2.1336045641601196e-05,
+    2.1633474427786596e-06,
+    2.192327134456764e-07,
+    2.2213930853920414e-08,
+    2.2507674795567867e-09,
+    2.280510770721821e-10,
+    2.3106421580996967e-11,
+    2.3411704028931947e-12,
+    2.3721016693292245e-13,
+    2.4034415154237358e-14,
+    2.435195398382432e-15,
+    2.4673688033682493e-16,
+    2.4999672768310465e-17,
+];
+
+/// Terms of the series needed at `w`: the first omitted term `|c_N| |w|^N` (and its
+/// share in the derivative) stays below 1e-17 (the coefficients fall like `π⁻²ⁿ`).
+fn series_terms(w: C) -> usize {
+    let a = w.norm_sqr();
+    if a <= 1e-6 {
+        6
+    } else if a <= 1e-4 {
+        7
+    } else if a <= 2.5e-3 {
+        9
+    } else if a <= 0.0625 {
+        12
+    } else {
+        ZCOT.len()
+    }
+}
+
+/// `Σ cₙ wⁿ` by Horner's rule.
+fn horner(c: &[f64], w: C) -> C {
+    c.iter().rev().fold(C::new(0.0, 0.0), |acc, &a| acc * w + a)
+}
+
+/// `Σ n cₙ wⁿ⁻¹` by Horner's rule.
+fn horner_derivative(c: &[f64], w: C) -> C {
+    c.iter()
+        .enumerate()
+        .skip(1)
+        .rev()
+        .fold(C::new(0.0, 0.0), |acc, (n, &a)| acc * w + a * n as f64)
+}
+
+/// The square root of `v` with `Im ≥ 0`, algebraically (num-complex goes through polar
+/// form: a hypot, an atan2 and a sin_cos).
+fn sqrt_upper(v: C) -> C {
+    let r = (v.re * v.re + v.im * v.im).sqrt();
+    if r == 0.0 || !r.is_finite() {
+        let root = v.sqrt();
+        return if root.im < 0.0 { -root } else { root };
+    }
+    let t = (0.5 * (r + v.re.abs())).sqrt();
+    let root = if v.re >= 0.0 {
+        C::new(t, 0.5 * v.im / t)
+    } else {
+        C::new(0.5 * v.im.abs() / t, t.copysign(v.im))
+    };
+    if root.im < 0.0 { -root } else { root }
 }
 
 impl BarElement {
     /// Build from rigidity `ea`, linear mass `m`, damping per length `c`, ω and length h.
     pub fn new(ea: f64, m: f64, c: f64, omega: f64, h: f64) -> Self {
         let k2 = C::new(m * omega * omega, -omega * c) / ea;
-        let mut kappa = k2.sqrt();
-        if kappa.im < 0.0 {
-            kappa = -kappa;
-        }
-        let z = kappa * h;
-        let (cot, csc) = cot_csc(z);
-        let s = kappa * ea;
+        let kappa = sqrt_upper(k2);
+        let w = k2 * (h * h);
+        let (k11, k12, cot, csc) = if w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
+            // z cot z and z csc z are entire in w = z² inside |w| < π²: no trigonometry.
+            let n = series_terms(w);
+            let (g, s) = (horner(&ZCOT[..n], w), horner(&ZCSC[..n], w));
+            let stiff = ea / h;
+            let z = kappa * h;
+            let inv_z = if z.norm_sqr() > 0.0 {
+                z.inv()
+            } else {
+                C::new(0.0, 0.0)
+            };
+            (g * stiff, -s * stiff, g * inv_z, s * inv_z)
+        } else {
+            let z = kappa * h;
+            let (cot, csc) = cot_csc(z);
+            let s = kappa * ea;
+            (s * cot, -s * csc, cot, csc)
+        };
         BarElement {
             kappa,
             ea,
             h,
-            k11: s * cot,
-            k12: -s * csc,
+            k11,
+            k12,
             cot,
             csc,
+            w,
         }
     }
 
     /// Derivatives `(∂k11/∂c, ∂k12/∂c)` of the entries with respect to the damping per
-    /// length c at fixed ω (for Newton's method on self-consistent damping):
+    /// length c at fixed ω (for Newton's method on self-consistent damping). With
+    /// `w = κ²h²`, `∂w/∂c = −iωh²/EA`, `k11 = (EA/h) z cot z`, `k12 = −(EA/h) z csc z`:
+    /// in the series range `(−iωh g'(w), iωh s'(w))`; beyond it, through κ:
     /// `∂κ/∂c = −iω/(2κ EA)`, `∂(κ cot κh)/∂κ = cot z − z csc² z`,
     /// `∂(−κ csc κh)/∂κ = csc z (z cot z − 1)`.
     pub fn d_dc(&self, omega: f64) -> (C, C) {
+        if self.w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
+            let f = C::new(0.0, omega * self.h);
+            let n = series_terms(self.w);
+            return (
+                -f * horner_derivative(&ZCOT[..n], self.w),
+                f * horner_derivative(&ZCSC[..n], self.w),
+            );
+        }
         let z = self.kappa * self.h;
         let f = C::new(0.0, -omega) / (2.0 * self.kappa);
         let d11 = self.cot - z * self.csc * self.csc;
@@ -227,6 +351,60 @@ mod tests {
             let (s, c) = sin_cos(z);
             assert!((s - z.sin()).norm() <= 1e-14 * z.sin().norm().max(1e-300));
             assert!((c - z.cos()).norm() <= 1e-14 * z.cos().norm());
+        }
+    }
+
+    #[test]
+    fn series_entries_match_the_trigonometric_form() {
+        // Both sides of SERIES_LIMIT: from a light (|w| ≈ 5e-3) to a stuck element.
+        for (c, h) in [
+            (0.0, 3.0),
+            (50.0, 3.0),
+            (5e3, 3.0),
+            (2e5, 3.0),
+            (5.5e5, 3.3),
+            (0.0, 25.0),
+        ] {
+            let el = BarElement::new(7e8, 26.0, c, 119.0, h);
+            let z = el.kappa * h;
+            let (cot, csc) = cot_csc(z);
+            let (k11, k12) = (el.kappa * 7e8 * cot, -el.kappa * 7e8 * csc);
+            assert!(
+                (el.k11 - k11).norm() <= 1e-13 * k11.norm(),
+                "c={c} h={h}: {} vs {k11}",
+                el.k11
+            );
+            assert!(
+                (el.k12 - k12).norm() <= 1e-13 * k12.norm(),
+                "c={c} h={h}: {} vs {k12}",
+                el.k12
+            );
+            assert!((el.cot - cot).norm() <= 1e-13 * cot.norm());
+            assert!((el.csc - csc).norm() <= 1e-13 * csc.norm());
+        }
+    }
+
+    #[test]
+    fn algebraic_square_root_matches_the_library() {
+        for v in [
+            C::new(3.0, -4.0),
+            C::new(-3.0, -4.0),
+            C::new(-3.0, 4.0),
+            C::new(2.0, 0.0),
+            C::new(-2.0, 0.0),
+            C::new(1e-9, -1e3),
+            C::new(0.0, 0.0),
+        ] {
+            let mut want = v.sqrt();
+            if want.im < 0.0 {
+                want = -want;
+            }
+            let got = sqrt_upper(v);
+            assert!(
+                (got - want).norm() <= 1e-15 * (1.0 + want.norm()),
+                "{v}: {got} vs {want}"
+            );
+            assert!(got.im >= 0.0);
         }
     }
 

@@ -163,14 +163,20 @@ impl<const KL: usize, const KU: usize, const W: usize> Banded<KL, KU, W> {
         self.rows[i][j + KL - i] += v;
     }
 
+    /// Reset to the zero n×n matrix, keeping the allocation.
+    pub fn reset(&mut self, n: usize) {
+        self.rows.clear();
+        self.rows.resize(n, [0.0; W]);
+    }
+
     /// Zero row i and put 1 on its diagonal.
     pub fn identity_row(&mut self, i: usize) {
         self.rows[i] = [0.0; W];
         self.rows[i][KL] = 1.0;
     }
 
-    /// Solve `A x = b` in place (b becomes x); false if A is singular.
-    pub fn solve(mut self, b: &mut [f64]) -> bool {
+    /// Solve `A x = b` in place (b becomes x, A its LU factors); false if A is singular.
+    pub fn solve(&mut self, b: &mut [f64]) -> bool {
         let n = self.rows.len();
         // Row i holds columns i − KL ..= i + KL + KU at offsets 0 ..= W − 1.
         for k in 0..n {
@@ -230,9 +236,169 @@ impl<const KL: usize, const KU: usize, const W: usize> Banded<KL, KU, W> {
     }
 }
 
+/// A real block-tridiagonal matrix of 2×2 blocks (row-major `[a, b, c, d]`), solved by
+/// block elimination without pivoting. Newton's Jacobian of the self-consistent damping
+/// has this shape (a complex tridiagonal matrix in real form plus, per element, the
+/// real-linear derivative of its amplitude); its steps are trials that the caller
+/// accepts only when they lower the residual, so the speed of an unpivoted solve (a
+/// third of the banded LU's work) is worth more than pivoting's insurance, and a
+/// vanishing pivot block is reported as singular.
+#[derive(Debug, Clone, Default)]
+pub struct BlockTridiag {
+    /// Block (p, p − 1); unused at p = 0.
+    lower: Vec<[f64; 4]>,
+    /// Block (p, p).
+    diag: Vec<[f64; 4]>,
+    /// Block (p, p + 1); unused at the last p.
+    upper: Vec<[f64; 4]>,
+}
+
+fn mul(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
+    [
+        a[0] * b[0] + a[1] * b[2],
+        a[0] * b[1] + a[1] * b[3],
+        a[2] * b[0] + a[3] * b[2],
+        a[2] * b[1] + a[3] * b[3],
+    ]
+}
+
+fn mul_vec(a: &[f64; 4], v: [f64; 2]) -> [f64; 2] {
+    [a[0] * v[0] + a[1] * v[1], a[2] * v[0] + a[3] * v[1]]
+}
+
+impl BlockTridiag {
+    /// Reset to the zero matrix of n × n blocks, keeping the allocations.
+    pub fn reset(&mut self, n: usize) {
+        for v in [&mut self.lower, &mut self.diag, &mut self.upper] {
+            v.clear();
+            v.resize(n, [0.0; 4]);
+        }
+    }
+
+    /// Add `v` at entry (i, j) of block (p, q), |p − q| ≤ 1.
+    #[inline]
+    pub fn add(&mut self, p: usize, q: usize, i: usize, j: usize, v: f64) {
+        let block = if q == p {
+            &mut self.diag[p]
+        } else if q + 1 == p {
+            &mut self.lower[p]
+        } else {
+            debug_assert_eq!(q, p + 1, "block ({p},{q}) outside the band");
+            &mut self.upper[p]
+        };
+        block[2 * i + j] += v;
+    }
+
+    /// Add the real form `[[re, −im], [im, re]]` of the complex number `a` at block (p, q).
+    #[inline]
+    pub fn add_complex(&mut self, p: usize, q: usize, a: C) {
+        self.add(p, q, 0, 0, a.re);
+        self.add(p, q, 0, 1, -a.im);
+        self.add(p, q, 1, 0, a.im);
+        self.add(p, q, 1, 1, a.re);
+    }
+
+    /// Make block row p the identity (a prescribed unknown).
+    pub fn identity_row(&mut self, p: usize) {
+        self.lower[p] = [0.0; 4];
+        self.upper[p] = [0.0; 4];
+        self.diag[p] = [1.0, 0.0, 0.0, 1.0];
+    }
+
+    /// Solve `A x = b` in place (`b` holds pairs, becomes x; A is overwritten); false if
+    /// a pivot block is singular or the result is not finite.
+    pub fn solve(&mut self, b: &mut [[f64; 2]]) -> bool {
+        let n = self.diag.len();
+        debug_assert_eq!(b.len(), n);
+        for p in 0..n {
+            if p > 0 {
+                // upper[p − 1] holds G = D⁻¹U of the previous row, b[p − 1] its y.
+                let l = self.lower[p];
+                let g = mul(&l, &self.upper[p - 1]);
+                let ly = mul_vec(&l, b[p - 1]);
+                let d = &mut self.diag[p];
+                for k in 0..4 {
+                    d[k] -= g[k];
+                }
+                b[p][0] -= ly[0];
+                b[p][1] -= ly[1];
+            }
+            let d = self.diag[p];
+            let det = d[0] * d[3] - d[1] * d[2];
+            if det == 0.0 || !det.is_finite() {
+                return false;
+            }
+            let r = 1.0 / det;
+            let inv = [d[3] * r, -d[1] * r, -d[2] * r, d[0] * r];
+            self.upper[p] = mul(&inv, &self.upper[p]);
+            b[p] = mul_vec(&inv, b[p]);
+        }
+        for p in (0..n.saturating_sub(1)).rev() {
+            let gx = mul_vec(&self.upper[p], b[p + 1]);
+            b[p][0] -= gx[0];
+            b[p][1] -= gx[1];
+        }
+        b.iter().all(|v| v[0].is_finite() && v[1].is_finite())
+    }
+}
+
 #[cfg(test)]
 mod banded_tests {
     use super::*;
+
+    #[test]
+    fn block_solve_matches_dense_lu_on_random_systems() {
+        let mut rng = StdRng::seed_from_u64(5);
+        for n in [1usize, 2, 8, 40, 300] {
+            let mut dense = DMatrix::<f64>::zeros(2 * n, 2 * n);
+            let mut blocks = BlockTridiag::default();
+            blocks.reset(n);
+            for p in 0..n {
+                for q in p.saturating_sub(1)..=(p + 1).min(n - 1) {
+                    for i in 0..2 {
+                        for j in 0..2 {
+                            // Dynamic-stiffness-like: a strong diagonal block.
+                            let scale = if p == q { 4.0 } else { 1.0 };
+                            let v = rng.random_range(-1.0..1.0) * scale
+                                + if p == q && i == j { 3.0 } else { 0.0 };
+                            dense[(2 * p + i, 2 * q + j)] += v;
+                            blocks.add(p, q, i, j, v);
+                        }
+                    }
+                }
+            }
+            if n > 1 {
+                blocks.identity_row(n - 1);
+                for c in 0..2 * n {
+                    dense[(2 * n - 2, c)] = 0.0;
+                    dense[(2 * n - 1, c)] = 0.0;
+                }
+                dense[(2 * n - 2, 2 * n - 2)] = 1.0;
+                dense[(2 * n - 1, 2 * n - 1)] = 1.0;
+            }
+            let b: Vec<f64> = (0..2 * n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let want = dense.lu().solve(&DVector::from_vec(b.clone())).unwrap();
+            let mut x: Vec<[f64; 2]> = b.chunks(2).map(|c| [c[0], c[1]]).collect();
+            assert!(blocks.solve(&mut x));
+            for p in 0..n {
+                for i in 0..2 {
+                    let w = want[2 * p + i];
+                    assert!((x[p][i] - w).abs() < 1e-9 * (1.0 + w.abs()), "n={n} p={p}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn singular_block_pivot_is_reported() {
+        let mut blocks = BlockTridiag::default();
+        blocks.reset(2);
+        blocks.add(0, 0, 0, 0, 1.0);
+        blocks.add(1, 1, 0, 0, 1.0);
+        blocks.add(1, 1, 1, 1, 1.0);
+        let mut x = vec![[1.0, 1.0]; 2];
+        assert!(!blocks.solve(&mut x));
+    }
     use nalgebra::{DMatrix, DVector};
     use rand::{Rng, SeedableRng, rngs::StdRng};
 

@@ -14,11 +14,11 @@ use num_complex::Complex64 as C;
 use super::case::{Case, DampingMode, End, WaveOptions};
 use super::chain::{Chain, Link, ToolAs};
 use super::element::BarElement;
-use super::tridiag::{self, Banded};
+use super::tridiag::{self, BlockTridiag};
 
-/// The Newton system: real and imaginary parts interleaved, so each complex
-/// tridiagonal entry is a 2×2 block and the band is 3 wide on each side.
-type Jacobian = Banded<3, 3, 10>;
+/// The Newton system: real and imaginary parts of each unknown form a pair, so each
+/// complex tridiagonal entry is a 2×2 real block.
+type Jacobian = BlockTridiag;
 
 /// Why a wave solve failed.
 #[derive(Debug, Clone, PartialEq)]
@@ -163,6 +163,42 @@ impl WaveSolution {
         self.u[li] * (1.0 - t) + self.u[li + 1] * t
     }
 
+    /// U interpolated linearly at every node of `fine` (a chain of the same case), the
+    /// up-hole side after each zero-length link: [`Self::probe_linear`] for all nodes in
+    /// one ordered pass instead of a binary search per node.
+    pub fn linear_at_nodes(&self, fine: &Chain) -> Vec<C> {
+        let nodes = &self.chain.nodes;
+        let links = &self.chain.links;
+        let is_bar = |i: usize| matches!(links[i], Link::Bar(_));
+        let first_bar = (0..links.len()).find(|&i| is_bar(i)).expect("a bar");
+        let last_bar = (0..links.len()).rev().find(|&i| is_bar(i)).expect("a bar");
+        // `le` = #nodes with s ≤ t, `lt` = #nodes with s < t: both grow with t.
+        let (mut le, mut lt) = (0usize, 0usize);
+        let mut out = Vec::with_capacity(fine.nodes.len());
+        for (i, node) in fine.nodes.iter().enumerate() {
+            let t = node.s;
+            while le < nodes.len() && nodes[le].s <= t {
+                le += 1;
+            }
+            while lt < nodes.len() && nodes[lt].s < t {
+                lt += 1;
+            }
+            let above = i > 0 && !matches!(fine.links[i - 1], Link::Bar(_));
+            let idx = if above { le } else { lt };
+            let li = if idx == 0 {
+                first_bar
+            } else if idx >= nodes.len() {
+                last_bar
+            } else {
+                idx - 1
+            };
+            let (a, b) = (nodes[li].s, nodes[li + 1].s);
+            let f = ((t - a) / (b - a)).clamp(0.0, 1.0);
+            out.push(self.u[li] * (1.0 - f) + self.u[li + 1] * f);
+        }
+        out
+    }
+
     /// The bar link holding `s`: the one that starts at or below s and ends above it
     /// (`above`), or starts below s and ends at or above it (below). Such a link has a
     /// positive length, so it is a bar; past the ends, the end bars.
@@ -192,6 +228,13 @@ impl WaveSolution {
     }
 }
 
+/// `|v|` without `hypot`'s overflow guard: displacements are far from the range where
+/// squaring over- or underflows matters (amplitudes below 1e-154 m sit under X_floor).
+#[inline]
+fn abs(v: C) -> f64 {
+    (v.re * v.re + v.im * v.im).sqrt()
+}
+
 /// Reusable buffers of one solve.
 struct System {
     dof: Vec<usize>,
@@ -200,6 +243,10 @@ struct System {
     d: Vec<C>,
     du: Vec<C>,
     b: Vec<C>,
+    /// Newton's real Jacobian and right-hand side, kept between steps (a 10 km string's
+    /// Jacobian is ~1 MB: allocating it per step costs page faults).
+    jac: Jacobian,
+    rhs: Vec<[f64; 2]>,
 }
 
 impl System {
@@ -224,6 +271,8 @@ impl System {
             d: vec![z; n],
             du: vec![z; n],
             b: vec![z; n],
+            jac: Jacobian::default(),
+            rhs: Vec::new(),
         }
     }
 }
@@ -252,12 +301,7 @@ pub fn solve(
             ..*opts
         };
         let coarse = solve(case, &coarse_opts, None)?;
-        let initial: Vec<C> = (0..chain.nodes.len())
-            .map(|i| {
-                let above = i > 0 && !matches!(chain.links[i - 1], Link::Bar(_));
-                coarse.probe_linear(chain.nodes[i].s, above)
-            })
-            .collect();
+        let initial = coarse.linear_at_nodes(&chain);
         let mut sol = solve_on(case, opts, chain, None, Some(&initial))?;
         sol.convergence.coarse_iterations =
             coarse.convergence.iterations + coarse.convergence.coarse_iterations;
@@ -318,10 +362,13 @@ pub fn solve_on(
         _ => vec![delta; nl],
     };
     let mut elements = vec![None; nl];
+    // The amplitude each element was built with (NaN: not built).
+    let mut built = vec![f64::NAN; nl];
     let mut u = vec![C::new(0.0, 0.0); chain.nodes.len()];
     let ctx = Ctx {
         case,
         chain: &chain,
+        win: std::cell::Cell::new(Window::full(&chain)),
         coef: &coef,
         visc,
         omega,
@@ -329,7 +376,7 @@ pub fn solve_on(
     };
     match initial {
         Some(u0) if self_consistent && u0.len() == u.len() => u.copy_from_slice(u0),
-        _ => ctx.picard(&mut sys, &x, &mut elements, &mut u)?,
+        _ => ctx.picard(&mut sys, &x, &mut built, &mut elements, &mut u)?,
     }
     let mut convergence = Convergence {
         iterations: 1,
@@ -338,7 +385,14 @@ pub fn solve_on(
         coarse_iterations: 0,
     };
     if self_consistent {
-        convergence = ctx.iterate(&mut sys, opts, delta, &mut x, &mut elements, &mut u)?;
+        convergence = ctx.iterate(
+            &mut sys,
+            opts,
+            delta,
+            &mut x,
+            (&mut built, &mut elements),
+            &mut u,
+        )?;
     }
     Ok(WaveSolution {
         chain,
@@ -350,10 +404,62 @@ pub fn solve_on(
     })
 }
 
+/// Amplitude (fraction of δ) below which the string is cut from the iteration: where
+/// the vibration has died to this, the string sticks (its elements sit at X_floor) and
+/// what lies beyond couples back only through this amplitude, 8 orders of magnitude
+/// under the rounding of the solution near the tool.
+const CUT: f64 = 1e-24;
+
+/// Nodes `lo..=hi` (links `lo..hi`) solved in an iteration. Outside, the string has
+/// stuck: U there is frozen and the window's ends are held at their values (a
+/// Dirichlet condition) unless they are the string's ends. The iteration ends with a
+/// solve of the whole chain that checks the residual everywhere, so the window changes
+/// the cost (it grows with the vibrating length, not the string length), not the answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Window {
+    lo: usize,
+    hi: usize,
+}
+
+impl Window {
+    fn full(chain: &Chain) -> Self {
+        Window {
+            lo: 0,
+            hi: chain.nodes.len() - 1,
+        }
+    }
+
+    /// The nodes from the first to the last with `|U| ≥ CUT δ`, plus one on each side.
+    fn around(u: &[C], delta: f64) -> Self {
+        let cut = CUT * delta;
+        let last = u.len() - 1;
+        #[cfg(test)]
+        if tests_hook::NO_WINDOW.with(|w| w.get()) {
+            return Window { lo: 0, hi: last };
+        }
+        match (
+            u.iter().position(|v| abs(*v) >= cut),
+            u.iter().rposition(|v| abs(*v) >= cut),
+        ) {
+            (Some(a), Some(b)) => Window {
+                lo: a.saturating_sub(1),
+                hi: (b + 1).min(last),
+            },
+            _ => Window { lo: 0, hi: last },
+        }
+    }
+
+    fn links(self) -> std::ops::Range<usize> {
+        self.lo..self.hi
+    }
+}
+
 /// What every assembly needs.
 struct Ctx<'a> {
     case: &'a Case,
     chain: &'a Chain,
+    /// The nodes iterated on (see [`Window`]).
+    win: std::cell::Cell<Window>,
     coef: &'a [f64],
     visc: f64,
     omega: f64,
@@ -362,25 +468,31 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     fn amplitudes(&self, u: &[C], x: &mut [f64]) {
-        for (i, xi) in x.iter_mut().enumerate() {
+        for i in self.win.get().links() {
             if self.coef[i] > 0.0 {
-                *xi = (0.5 * (u[i].norm() + u[i + 1].norm())).max(self.floor);
+                x[i] = (0.5 * (abs(u[i]) + abs(u[i + 1]))).max(self.floor);
             }
         }
     }
 
     fn residual(&self, u: &[C], x: &[f64], delta: f64) -> f64 {
-        (0..x.len())
+        self.win
+            .get()
+            .links()
             .filter(|&i| self.coef[i] > 0.0)
-            .map(|i| ((0.5 * (u[i].norm() + u[i + 1].norm())).max(self.floor) - x[i]).abs())
+            .map(|i| ((0.5 * (abs(u[i]) + abs(u[i + 1]))).max(self.floor) - x[i]).abs())
             .fold(0.0, f64::max)
             / delta
     }
 
     /// Rebuild the elements whose amplitude changed since they were built.
+    ///
+    /// A run of identical elements (a uniform section at X_floor where the string
+    /// sticks, or undamped) is built once: the element is a function of (EA, m, h, c).
     fn build(&self, x: &[f64], built: &mut [f64], elements: &mut [Option<BarElement>]) {
-        for (i, link) in self.chain.links.iter().enumerate() {
-            if let Link::Bar(b) = link {
+        let mut last: Option<([f64; 4], BarElement)> = None;
+        for i in self.win.get().links() {
+            if let Link::Bar(b) = &self.chain.links[i] {
                 if elements[i].is_some() && (built[i] - x[i]).abs() <= REBUILD_RELATIVE * x[i] {
                     continue;
                 }
@@ -389,13 +501,18 @@ impl Ctx<'_> {
                 } else {
                     0.0
                 };
-                elements[i] = Some(BarElement::new(
-                    b.ea,
-                    b.m,
-                    self.visc + coulomb,
-                    self.omega,
-                    b.h,
-                ));
+                let c = self.visc + coulomb;
+                let key = [b.ea, b.m, b.h, c];
+                let el = match last {
+                    Some((k, el))
+                        if k.iter().zip(&key).all(|(a, b)| a.to_bits() == b.to_bits()) =>
+                    {
+                        el
+                    }
+                    _ => BarElement::new(b.ea, b.m, c, self.omega, b.h),
+                };
+                last = Some((key, el));
+                elements[i] = Some(el);
                 built[i] = x[i];
             }
         }
@@ -405,12 +522,20 @@ impl Ctx<'_> {
         &self,
         sys: &mut System,
         x: &[f64],
+        built: &mut [f64],
         elements: &mut [Option<BarElement>],
         u: &mut [C],
     ) -> Result<(), WaveError> {
-        let mut built = vec![f64::NAN; x.len()];
-        self.build(x, &mut built, elements);
-        linear_solve(self.case, self.chain, sys, self.omega, elements, u)
+        self.build(x, built, elements);
+        linear_solve(
+            self.case,
+            self.chain,
+            sys,
+            self.omega,
+            elements,
+            u,
+            self.win.get(),
+        )
     }
 
     /// Picard iterations `X ← X(U)`, `U ← K(X)⁻¹ b`, with Newton steps once the residual
@@ -423,68 +548,80 @@ impl Ctx<'_> {
         opts: &WaveOptions,
         delta: f64,
         x: &mut [f64],
-        elements: &mut [Option<BarElement>],
+        (used, elements): (&mut Vec<f64>, &mut Vec<Option<BarElement>>),
         u: &mut [C],
     ) -> Result<Convergence, WaveError> {
-        let nl = x.len();
         // State: amplitudes `used` (what the elements were built with) and U solving
-        // K(used) U = b, with residual max |X(U) − used| / δ.
-        let mut used = vec![f64::NAN; nl];
-        let mut alt_used = vec![f64::NAN; nl];
-        let mut alt_elements = elements.to_vec();
+        // K(used) U = b, with residual max |X(U) − used| / δ. Elements whose amplitude
+        // did not change (e.g. at X_floor where the string sticks) are never rebuilt.
+        let full = Window::full(self.chain);
+        // Where the starting U (a first solve, or a coarser mesh's answer) has died out,
+        // the string is held still from the start.
+        self.win.set(full);
         self.amplitudes(u, x);
-        self.build(x, &mut used, elements);
-        linear_solve(self.case, self.chain, sys, self.omega, elements, u)?;
+        self.build(x, used, elements);
+        self.win.set(Window::around(u, delta));
+        self.solve_linear(sys, elements, u)?;
         let mut iterations = 1;
-        let mut r = self.residual(u, &used, delta);
+        let mut r = self.residual(u, used, delta);
+        let mut alt_used = used.clone();
+        let mut alt_elements = elements.clone();
         let mut newton_trial = u.to_vec();
         let mut candidate = u.to_vec();
         let mut x_next = x.to_vec();
-        while r >= opts.tolerance && iterations < opts.max_iterations {
+        while iterations < opts.max_iterations {
+            if r < opts.tolerance {
+                if self.win.get() == full {
+                    break;
+                }
+                // Converged on the window: check the whole chain with one more solve.
+                self.win.set(full);
+                self.solve_linear(sys, elements, u)?;
+                iterations += 1;
+                r = self.residual(u, used, delta);
+                candidate.copy_from_slice(u);
+                newton_trial.copy_from_slice(u);
+                continue;
+            }
             // The Picard amplitudes, and the elements built with them (needed by both the
             // Newton linearisation and the plain step).
             self.amplitudes(u, &mut x_next);
             self.build(&x_next, &mut alt_used, &mut alt_elements);
             let mut accepted = false;
+            // Outside the window u, candidate and newton_trial agree: copy the window only.
+            let nodes = self.win.get().lo..=self.win.get().hi;
             if r < NEWTON_ZONE {
-                newton_trial.copy_from_slice(u);
+                newton_trial[nodes.clone()].copy_from_slice(&u[nodes.clone()]);
                 if self.newton_step(sys, &x_next, &alt_elements, &mut newton_trial) {
                     self.amplitudes(&newton_trial, x);
-                    self.build(x, &mut used, elements);
-                    linear_solve(
-                        self.case,
-                        self.chain,
-                        sys,
-                        self.omega,
-                        elements,
-                        &mut candidate,
-                    )?;
+                    self.build(x, used, elements);
+                    self.solve_linear(sys, elements, &mut candidate)?;
                     iterations += 1;
-                    let rn = self.residual(&candidate, &used, delta);
+                    let rn = self.residual(&candidate, used, delta);
                     if rn < r {
-                        u.copy_from_slice(&candidate);
+                        u[nodes.clone()].copy_from_slice(&candidate[nodes.clone()]);
                         r = rn;
                         accepted = true;
                     }
                 }
             }
             if !accepted {
-                linear_solve(
-                    self.case,
-                    self.chain,
-                    sys,
-                    self.omega,
-                    &alt_elements,
-                    &mut candidate,
-                )?;
+                self.solve_linear(sys, &alt_elements, &mut candidate)?;
                 iterations += 1;
                 r = self.residual(&candidate, &alt_used, delta);
-                u.copy_from_slice(&candidate);
-                used.copy_from_slice(&alt_used);
-                elements.copy_from_slice(&alt_elements);
+                u[nodes.clone()].copy_from_slice(&candidate[nodes]);
+                // The Picard elements become current; the old ones are rebuilt on demand.
+                std::mem::swap(used, &mut alt_used);
+                std::mem::swap(elements, &mut alt_elements);
             }
         }
-        x.copy_from_slice(&used);
+        if self.win.get() != full {
+            // Out of iterations on the window: report the residual of the whole chain.
+            self.win.set(full);
+            self.solve_linear(sys, elements, u)?;
+            r = self.residual(u, used, delta);
+        }
+        x.copy_from_slice(used);
         Ok(Convergence {
             iterations,
             converged: r < opts.tolerance,
@@ -493,35 +630,52 @@ impl Ctx<'_> {
         })
     }
 
+    /// [`linear_solve`] on the current window.
+    fn solve_linear(
+        &self,
+        sys: &mut System,
+        elements: &[Option<BarElement>],
+        u: &mut [C],
+    ) -> Result<(), WaveError> {
+        linear_solve(
+            self.case,
+            self.chain,
+            sys,
+            self.omega,
+            elements,
+            u,
+            self.win.get(),
+        )
+    }
+
     /// One Newton step on `R(U) = K(X(U)) U − b` from `u` (updated in place), with the
     /// elements already assembled at `x = X(u)`. False if the Jacobian is singular.
     fn newton_step(
         &self,
-        sys: &System,
+        sys: &mut System,
         x: &[f64],
         elements: &[Option<BarElement>],
         u: &mut [C],
     ) -> bool {
         let chain = self.chain;
-        let n = sys.d.len();
-        let mut jac = Jacobian::zeros(2 * n);
-        let mut r = vec![0.0; 2 * n];
+        let win = self.win.get();
+        let (dlo, dhi) = (sys.dof[win.lo], sys.dof[win.hi]);
+        let n = dhi - dlo + 1;
+        let mut jac = std::mem::take(&mut sys.jac);
+        jac.reset(n);
+        let mut r = std::mem::take(&mut sys.rhs);
+        r.clear();
+        r.resize(n, [0.0; 2]);
         let w2 = self.omega * self.omega;
-        // Adds the complex coefficient a at (p, q) of the real 2×2 block form.
-        let put = |jac: &mut Jacobian, p: usize, q: usize, a: C| {
-            jac.add(2 * p, 2 * q, a.re);
-            jac.add(2 * p, 2 * q + 1, -a.im);
-            jac.add(2 * p + 1, 2 * q, a.im);
-            jac.add(2 * p + 1, 2 * q + 1, a.re);
+        let put = |jac: &mut Jacobian, p: usize, q: usize, a: C| jac.add_complex(p, q, a);
+        let add_r = |r: &mut [[f64; 2]], p: usize, v: C| {
+            r[p][0] += v.re;
+            r[p][1] += v.im;
         };
-        let add_r = |r: &mut [f64], p: usize, v: C| {
-            r[2 * p] += v.re;
-            r[2 * p + 1] += v.im;
-        };
-        for (i, link) in chain.links.iter().enumerate() {
-            let (p, q) = (sys.dof[i], sys.dof[i + 1]);
+        for i in win.links() {
+            let (p, q) = (sys.dof[i] - dlo, sys.dof[i + 1] - dlo);
             let (ua, ub) = (u[i], u[i + 1]);
-            match *link {
+            match chain.links[i] {
                 Link::Bar(_) => {
                     let el = elements[i].expect("assembled");
                     put(&mut jac, p, p, el.k11);
@@ -530,14 +684,14 @@ impl Ctx<'_> {
                     put(&mut jac, q, q, el.k11);
                     add_r(&mut r, p, el.k11 * ua + el.k12 * ub);
                     add_r(&mut r, q, el.k12 * ua + el.k11 * ub);
-                    let xa = 0.5 * (ua.norm() + ub.norm());
+                    let xa = 0.5 * (abs(ua) + abs(ub));
                     if self.coef[i] > 0.0 && xa > self.floor {
                         let dcdx = -self.coef[i] / (x[i] * x[i]);
                         let (d11, d12) = el.d_dc(self.omega);
                         let gp = (d11 * ua + d12 * ub) * dcdx;
                         let gq = (d12 * ua + d11 * ub) * dcdx;
                         let unit = |v: C| {
-                            let m = v.norm();
+                            let m = abs(v);
                             if m > 0.0 {
                                 [0.5 * v.re / m, 0.5 * v.im / m]
                             } else {
@@ -547,10 +701,10 @@ impl Ctx<'_> {
                         let cols = [(p, unit(ua)), (q, unit(ub))];
                         for (row, g) in [(p, gp), (q, gq)] {
                             for &(col, w) in &cols {
-                                jac.add(2 * row, 2 * col, g.re * w[0]);
-                                jac.add(2 * row, 2 * col + 1, g.re * w[1]);
-                                jac.add(2 * row + 1, 2 * col, g.im * w[0]);
-                                jac.add(2 * row + 1, 2 * col + 1, g.im * w[1]);
+                                jac.add(row, col, 0, 0, g.re * w[0]);
+                                jac.add(row, col, 0, 1, g.re * w[1]);
+                                jac.add(row, col, 1, 0, g.im * w[0]);
+                                jac.add(row, col, 1, 1, g.im * w[1]);
                             }
                         }
                     }
@@ -567,17 +721,28 @@ impl Ctx<'_> {
                 Link::Jump { .. } => {}
             }
         }
-        for (i, node) in chain.nodes.iter().enumerate() {
+        for (i, ui) in u.iter().enumerate().take(win.hi + 1).skip(win.lo) {
+            let node = &chain.nodes[i];
             if node.mass > 0.0 {
-                let p = sys.dof[i];
+                let p = sys.dof[i] - dlo;
                 let m = C::new(-w2 * node.mass, 0.0);
                 put(&mut jac, p, p, m);
-                add_r(&mut r, p, m * u[i]);
+                add_r(&mut r, p, m * *ui);
             }
         }
         let last = chain.nodes.len() - 1;
-        for (end, node) in [(self.case.bit, 0), (self.case.top, last)] {
-            let p = sys.dof[node];
+        for (end, node, cut) in [
+            (self.case.bit, 0, win.lo > 0),
+            (self.case.top, last, win.hi < last),
+        ] {
+            if cut {
+                // A window end: U stays where it is (zero increment).
+                let p = if node == 0 { 0 } else { n - 1 };
+                jac.identity_row(p);
+                r[p] = [0.0, 0.0];
+                continue;
+            }
+            let p = sys.dof[node] - dlo;
             match end {
                 End::Free => {}
                 End::MassSpring { stiffness, mass } => {
@@ -586,28 +751,29 @@ impl Ctx<'_> {
                     add_r(&mut r, p, k * u[node]);
                 }
                 End::Fixed => {
-                    jac.identity_row(2 * p);
-                    jac.identity_row(2 * p + 1);
-                    r[2 * p] = u[node].re;
-                    r[2 * p + 1] = u[node].im;
+                    jac.identity_row(p);
+                    r[p] = [u[node].re, u[node].im];
                 }
             }
         }
         for v in &mut r {
-            *v = -*v;
+            *v = [-v[0], -v[1]];
         }
-        if !jac.solve(&mut r) {
-            return false;
+        let solved = jac.solve(&mut r);
+        if solved {
+            for (i, ui) in u.iter_mut().enumerate().take(win.hi + 1).skip(win.lo) {
+                let p = sys.dof[i] - dlo;
+                *ui += C::new(r[p][0], r[p][1]);
+            }
         }
-        for (i, ui) in u.iter_mut().enumerate() {
-            let p = sys.dof[i];
-            *ui += C::new(r[2 * p], r[2 * p + 1]);
-        }
-        true
+        sys.jac = jac;
+        sys.rhs = r;
+        solved
     }
 }
 
-/// Assemble the tridiagonal system from built elements and solve it for `u`.
+/// Assemble the tridiagonal system of the window's links from built elements and
+/// solve it for `u` there (window ends that are not string ends keep their U).
 fn linear_solve(
     case: &Case,
     chain: &Chain,
@@ -615,16 +781,18 @@ fn linear_solve(
     omega: f64,
     elements: &[Option<BarElement>],
     u: &mut [C],
+    win: Window,
 ) -> Result<(), WaveError> {
     let z = C::new(0.0, 0.0);
+    let (dlo, dhi) = (sys.dof[win.lo], sys.dof[win.hi]);
     for v in [&mut sys.dl, &mut sys.d, &mut sys.du, &mut sys.b] {
-        v.fill(z);
+        v[dlo..=dhi].fill(z);
     }
     let w2 = omega * omega;
-    for (i, link) in chain.links.iter().enumerate() {
+    for i in win.links() {
         let (p, q) = (sys.dof[i], sys.dof[i + 1]);
         let (oa, ob) = (sys.off[i], sys.off[i + 1]);
-        let (k11, k12, force) = match *link {
+        let (k11, k12, force) = match chain.links[i] {
             Link::Bar(_) => {
                 let el = elements[i].expect("built");
                 (el.k11, el.k12, 0.0)
@@ -639,31 +807,71 @@ fn linear_solve(
         sys.b[p] -= k11 * oa + k12 * ob + force;
         sys.b[q] -= k12 * oa + k11 * ob - force;
     }
-    for (i, node) in chain.nodes.iter().enumerate() {
-        if node.mass > 0.0 {
+    for i in win.lo..=win.hi {
+        let mass = chain.nodes[i].mass;
+        if mass > 0.0 {
             let p = sys.dof[i];
-            sys.d[p] -= w2 * node.mass;
-            sys.b[p] += w2 * node.mass * sys.off[i];
+            sys.d[p] -= w2 * mass;
+            sys.b[p] += w2 * mass * sys.off[i];
         }
     }
     let last_node = chain.nodes.len() - 1;
-    apply_end(sys, 0, case.bit, w2, true);
-    apply_end(sys, last_node, case.top, w2, false);
-    let n = sys.d.len();
-    let m = n.saturating_sub(1);
-    if !tridiag::solve_complex(&mut sys.dl[..m], &mut sys.d, &mut sys.du[..m], &mut sys.b) {
+    if win.lo == 0 {
+        apply_end(sys, 0, case.bit, w2, true, (dlo, dhi));
+    } else {
+        let value = u[win.lo] - sys.off[win.lo];
+        hold(sys, dlo, value, true, (dlo, dhi));
+    }
+    if win.hi == last_node {
+        apply_end(sys, last_node, case.top, w2, false, (dlo, dhi));
+    } else {
+        let value = u[win.hi] - sys.off[win.hi];
+        hold(sys, dhi, value, false, (dlo, dhi));
+    }
+    if !tridiag::solve_complex(
+        &mut sys.dl[dlo..dhi],
+        &mut sys.d[dlo..=dhi],
+        &mut sys.du[dlo..dhi],
+        &mut sys.b[dlo..=dhi],
+    ) {
         return Err(WaveError::Singular);
     }
-    for (i, ui) in u.iter_mut().enumerate() {
+    for (i, ui) in u.iter_mut().enumerate().take(win.hi + 1).skip(win.lo) {
         *ui = sys.b[sys.dof[i]] + sys.off[i];
     }
     Ok(())
 }
 
-fn apply_end(sys: &mut System, node: usize, end: End, w2: f64, bottom: bool) {
+/// Prescribe unknown `p` (x = value) in the system of dofs `range`, eliminating its
+/// coupling to the neighbour inside (above it at the bottom, below it at the top).
+fn hold(sys: &mut System, p: usize, value: C, bottom: bool, (dlo, dhi): (usize, usize)) {
+    sys.d[p] = C::new(1.0, 0.0);
+    sys.b[p] = value;
+    if bottom {
+        if p < dhi {
+            let c = sys.dl[p];
+            sys.b[p + 1] -= c * value;
+            sys.dl[p] = C::new(0.0, 0.0);
+            sys.du[p] = C::new(0.0, 0.0);
+        }
+    } else if p > dlo {
+        let c = sys.du[p - 1];
+        sys.b[p - 1] -= c * value;
+        sys.du[p - 1] = C::new(0.0, 0.0);
+        sys.dl[p - 1] = C::new(0.0, 0.0);
+    }
+}
+
+fn apply_end(
+    sys: &mut System,
+    node: usize,
+    end: End,
+    w2: f64,
+    bottom: bool,
+    range: (usize, usize),
+) {
     let p = sys.dof[node];
     let off = sys.off[node];
-    let n = sys.d.len();
     match end {
         End::Free => {}
         End::MassSpring { stiffness, mass } => {
@@ -671,24 +879,131 @@ fn apply_end(sys: &mut System, node: usize, end: End, w2: f64, bottom: bool) {
             sys.d[p] += k;
             sys.b[p] -= k * off;
         }
-        End::Fixed => {
-            // U = x + off = 0: x = −off; eliminate the coupling to the neighbour.
-            let value = C::new(-off, 0.0);
-            sys.d[p] = C::new(1.0, 0.0);
-            sys.b[p] = value;
-            if bottom {
-                if p + 1 < n {
-                    let c = sys.dl[p];
-                    sys.b[p + 1] -= c * value;
-                    sys.dl[p] = C::new(0.0, 0.0);
-                    sys.du[p] = C::new(0.0, 0.0);
-                }
-            } else if p > 0 {
-                let c = sys.du[p - 1];
-                sys.b[p - 1] -= c * value;
-                sys.du[p - 1] = C::new(0.0, 0.0);
-                sys.dl[p - 1] = C::new(0.0, 0.0);
-            }
+        // U = x + off = 0: x = −off.
+        End::Fixed => hold(sys, p, C::new(-off, 0.0), bottom, range),
+    }
+}
+#[cfg(test)]
+mod tests_hook {
+    thread_local! {
+        /// Iterate on the whole chain (to compare with the windowed iteration).
+        pub static NO_WINDOW: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+}
+
+#[cfg(test)]
+mod window_tests {
+    use super::*;
+    use crate::engine::case::{AotSpec, CaseSpec, ComponentSpec, KindSpec, WellSpec};
+
+    fn pipe(length: f64) -> ComponentSpec {
+        ComponentSpec {
+            name: "DP".into(),
+            od: 0.127,
+            id: 0.109,
+            length,
+            ..Default::default()
+        }
+    }
+
+    /// 16 km of drill pipe with the tool `at` m above the bit, μ.
+    fn long(at: f64, mu: f64) -> Case {
+        let mut aot = pipe(1.0);
+        aot.kind = KindSpec::Aot;
+        CaseSpec {
+            string: vec![pipe(at), aot, pipe(16_000.0 - at - 1.0)],
+            aot: AotSpec {
+                spring_rate: 6.12e6,
+                pump_open_area: 0.010,
+                pressure_drop: 5.86e6,
+                frequency: 19.0,
+                position: None,
+            },
+            well: WellSpec {
+                friction_factor: mu,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+        .validate()
+        .expect("valid")
+    }
+
+    #[test]
+    fn the_window_changes_the_cost_not_the_answer() {
+        // Tool near the bit (cut above only) and mid-string (cut on both sides).
+        for (at, mu) in [(30.0, 0.2), (8_000.0, 0.2), (8_000.0, 0.6)] {
+            let case = long(at, mu);
+            let opts = case.wave_options();
+            let windowed = solve(&case, &opts, None).expect("solves");
+            tests_hook::NO_WINDOW.with(|w| w.set(true));
+            let whole = solve(&case, &opts, None).expect("solves");
+            tests_hook::NO_WINDOW.with(|w| w.set(false));
+            let delta = case.aot.delta();
+            assert!(windowed.convergence.converged && whole.convergence.converged);
+            let worst = windowed
+                .u
+                .iter()
+                .zip(&whole.u)
+                .map(|(a, b)| (a - b).norm() / delta)
+                .fold(0.0, f64::max);
+            // Both are converged to 1e-6 δ on the amplitudes: they agree to that order.
+            assert!(worst < 2e-6, "tool at {at} m, μ {mu}: {worst:e}");
+            // The windowed answer is a fixed point on the whole chain.
+            let again = solve_on(
+                &case,
+                &WaveOptions {
+                    damping: DampingMode::Paper,
+                    ..opts
+                },
+                windowed.chain.clone(),
+                Some(&windowed.x),
+                None,
+            )
+            .expect("solves");
+            let floor = opts.x_floor * delta;
+            let residual = (0..windowed.x.len())
+                .filter(|&i| matches!(windowed.chain.links[i], Link::Bar(_)))
+                .map(|i| {
+                    let x = (0.5 * (again.u[i].norm() + again.u[i + 1].norm())).max(floor);
+                    (x - windowed.x[i]).abs() / delta
+                })
+                .fold(0.0, f64::max);
+            assert!(residual < opts.tolerance, "residual {residual:e}");
+            // The far end is still: the string stuck long before it.
+            let far = if at < 1000.0 {
+                *windowed.u.last().unwrap()
+            } else {
+                windowed.u[0]
+            };
+            assert!(far.norm() < 1e-20 * delta);
+        }
+    }
+}
+
+#[cfg(test)]
+mod linear_at_nodes_tests {
+    use super::*;
+    use crate::engine::case::samples;
+
+    #[test]
+    fn ordered_pass_equals_one_probe_per_node() {
+        let case = samples::baseline().validate().expect("valid");
+        let opts = case.wave_options();
+        let coarse_opts = WaveOptions {
+            element_length: 40.0,
+            ..opts
+        };
+        let coarse = solve(&case, &coarse_opts, None).expect("solves");
+        let fine = Chain::build(&case, 3.0, opts.excitation, ToolAs::Source);
+        let fast = coarse.linear_at_nodes(&fine);
+        for (i, got) in fast.iter().enumerate() {
+            let above = i > 0 && !matches!(fine.links[i - 1], Link::Bar(_));
+            let want = coarse.probe_linear(fine.nodes[i].s, above);
+            assert!(
+                (*got - want).norm() <= 1e-15 * want.norm().max(1e-12),
+                "node {i}"
+            );
         }
     }
 }
