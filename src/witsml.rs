@@ -770,6 +770,7 @@ fn to_si_well(w: &dto::Well, u: Units) -> dto::Well {
     });
     out.hole_depth = o(Quantity::Length, w.hole_depth);
     out.viscous_damping = o(Quantity::ViscousDamping, w.viscous_damping);
+    out.weight_on_bit = o(Quantity::Force, w.weight_on_bit);
     out
 }
 
@@ -854,6 +855,7 @@ pub fn import(
         ends: None,
         model: None,
         output: None,
+        transfer: None,
     };
     // The engine's own rules, reported against the document.
     if let Err(v) = CaseParts::from(&case).to_spec().validate() {

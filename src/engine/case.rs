@@ -5,7 +5,10 @@
 //! rule at once, each with the JSON pointer of the field it belongs to, so an API can
 //! hand them straight back to the caller.
 
+use std::sync::Arc;
+
 use super::units::G;
+use super::well::soft_string::{self, Operation, SoftString};
 
 /// Young's modulus of steel, Pa (paper Table 4; Table 1's AOT-1 test used 200 GPa and
 /// says so in its own case).
@@ -138,6 +141,18 @@ pub struct SurveyStation {
     pub azimuth: f64,
 }
 
+/// Where the normal (contact) force per length q_N of the Coulomb damping comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NormalForceModel {
+    /// `q_N = w_b |sin θ|` (physics.md; the default, unchanged).
+    #[default]
+    Inclination,
+    /// Johancsik soft string: `q_N = |T Δt/Δs + w_b ĝ⊥|` from the static tension T of
+    /// [`soft_string`] for the well's weight on bit and operation (tension × dogleg and
+    /// weight × inclination).
+    SoftString,
+}
+
 /// The well as given (SI).
 #[derive(Debug, Clone, Default)]
 pub struct WellSpec {
@@ -153,6 +168,12 @@ pub struct WellSpec {
     pub hole_depth: Option<f64>,
     /// Viscous damping per unit length, N·s/m².
     pub viscous_damping: Option<f64>,
+    /// Normal force model (default [`NormalForceModel::Inclination`]).
+    pub normal_force: Option<NormalForceModel>,
+    /// Static weight on bit for the soft-string integration, N (≥ 0; default 0).
+    pub weight_on_bit: Option<f64>,
+    /// What the string is doing (default sliding).
+    pub operation: Option<Operation>,
 }
 
 /// End condition as named by the caller.
@@ -418,6 +439,16 @@ pub struct Well {
     pub hole_depth: f64,
     /// N·s/m².
     pub viscous_damping: f64,
+    /// Normal force model of the Coulomb damping.
+    pub normal_force: NormalForceModel,
+    /// Static weight on bit, N.
+    pub weight_on_bit: f64,
+    /// Operation (sign of the soft-string friction).
+    pub operation: Operation,
+    /// The soft-string solution q_N(s) is read from, when `normal_force` is
+    /// `SoftString` (computed once by [`CaseSpec::validate`], again by
+    /// [`Case::refresh_soft_string`] when the string changes).
+    pub soft_string: Option<Arc<SoftString>>,
 }
 
 impl Well {
@@ -548,12 +579,66 @@ impl Case {
     /// Normal (contact) force per unit length at `s` for component `c`, N/m:
     /// soft-string `q_N = w_b |sin θ|` with buoyed weight `w_b = m g (1 − ρ_mud/ρ)`.
     pub fn normal_force(&self, c: &Component, s: f64) -> f64 {
+        if let Some(ss) = &self.well.soft_string {
+            return ss.q_in(self.index_of(c), s);
+        }
         let buoyancy = (1.0 - self.well.mud_density / c.density).max(0.0);
         // The component's own inclination, never its neighbour's at a shared joint.
         let inclination = c
             .inclination
             .unwrap_or_else(|| self.well.inclination_at_md(self.well.hole_depth - s));
         c.linear_mass * G * buoyancy * inclination.to_radians().sin().abs()
+    }
+}
+
+impl Case {
+    /// Index of component `c` (one of `self.components`), found by its start; a
+    /// component that is not one of them gives the one containing its start.
+    fn index_of(&self, c: &Component) -> usize {
+        let first = self.components.partition_point(|x| x.start < c.start);
+        (first..self.components.len())
+            .take_while(|&i| self.components[i].start <= c.start)
+            .find(|&i| std::ptr::eq(&self.components[i], c))
+            .unwrap_or_else(|| self.component_at(c.start))
+    }
+
+    /// Whether q_N varies along a component (a survey or the soft string), so the
+    /// chain samples it per element instead of once per component.
+    pub fn normal_force_varies(&self, c: &Component) -> bool {
+        self.well.soft_string.is_some()
+            || (matches!(self.well.inclination, Inclination::Survey(_)) && c.inclination.is_none())
+    }
+
+    /// The soft-string options of the well: its weight on bit and operation, the case's
+    /// friction factor, the default element length.
+    pub fn soft_string_options(&self) -> soft_string::Options {
+        soft_string::Options {
+            wob: self.well.weight_on_bit,
+            operation: self.well.operation,
+            ..Default::default()
+        }
+    }
+
+    /// The static soft-string solution of the string in its well (weight on bit and
+    /// operation of `well`): the stored one under the soft-string normal force model,
+    /// else computed now.
+    pub fn static_string(&self) -> Result<Arc<SoftString>, Vec<Violation>> {
+        match &self.well.soft_string {
+            Some(ss) => Ok(ss.clone()),
+            None => soft_string::solve(self, &self.soft_string_options()).map(Arc::new),
+        }
+    }
+
+    /// Recompute the stored soft-string solution after the string changed (e.g. the
+    /// tool moved): the tension, hence q_N, depends on where each weight is. A no-op
+    /// under the inclination model.
+    pub fn refresh_soft_string(&mut self) -> Result<(), Vec<Violation>> {
+        if self.well.normal_force == NormalForceModel::SoftString {
+            self.well.soft_string = None;
+            let ss = soft_string::solve(self, &self.soft_string_options())?;
+            self.well.soft_string = Some(Arc::new(ss));
+        }
+        Ok(())
     }
 }
 
@@ -630,7 +715,7 @@ impl CaseSpec {
         if !ck.violations.is_empty() {
             return Err(ck.violations);
         }
-        Ok(Case {
+        let mut case = Case {
             components,
             aot_index: aot_indices.first().copied().unwrap_or(0),
             aot: aot.expect("checked"),
@@ -640,7 +725,9 @@ impl CaseSpec {
             model: model.expect("checked"),
             spacing,
             points,
-        })
+        };
+        case.refresh_soft_string()?;
+        Ok(case)
     }
 
     fn check_string(&self, ck: &mut Checker) -> Vec<Component> {
@@ -899,12 +986,18 @@ impl CaseSpec {
             ok &= ck.range("/well/inclination", "inclination", inc, 0.0, false, 180.0);
             Inclination::Uniform(inc)
         };
+        let wob = w.weight_on_bit.unwrap_or(0.0);
+        ok &= ck.range("/well/weight_on_bit", "weight_on_bit", wob, 0.0, false, 1e8);
         ok.then_some(Well {
             friction_factor: w.friction_factor,
             mud_density: mud,
             inclination,
             hole_depth,
             viscous_damping: visc,
+            normal_force: w.normal_force.unwrap_or_default(),
+            weight_on_bit: wob,
+            operation: w.operation.unwrap_or_default(),
+            soft_string: None,
         })
     }
 

@@ -143,8 +143,7 @@ impl Chain {
             1
         };
         let h = len / n as f64;
-        let survey = matches!(case.well.inclination, super::case::Inclination::Survey(_))
-            && c.inclination.is_none();
+        let survey = case.normal_force_varies(c);
         let q_uniform = case.normal_force(c, a);
         for k in 0..n {
             let s0 = a + h * k as f64;

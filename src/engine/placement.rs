@@ -26,6 +26,7 @@ use super::modes::ModeCounter;
 use super::response::{self, Profile};
 use super::units::G;
 use super::wave::{self, WaveSolution};
+use super::well::transfer::{self, Slide};
 
 /// Most candidate positions one scan may evaluate. A candidate costs about one wave
 /// solve (≈ 0.7 ms of CPU on the 4 km baseline with 10 m elements), so 5000 candidates
@@ -189,6 +190,17 @@ fn range_count(from: f64, to: f64, step: f64) -> f64 {
     ((to - from) / step + 1e-9).floor() + 1.0
 }
 
+/// What the candidates are ranked by.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum RankBy {
+    /// The length of string vibrating at or above the threshold, m (default).
+    #[default]
+    EffectiveLength,
+    /// The weight on bit delivered with the tool for the criteria's slide (needs
+    /// [`Criteria::transfer`]), N.
+    DeliveredWob,
+}
+
 /// What makes a candidate good, and the scan's mesh. Every field is optional.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Criteria {
@@ -204,6 +216,12 @@ pub struct Criteria {
     /// Longest element of the scan's mesh, m (default: the case's element length, but no
     /// finer than [`DEFAULT_SCAN_ELEMENT_LENGTH`]). The best profile uses the case's mesh.
     pub element_length: Option<f64>,
+    /// What the candidates are ranked by (default the effective length).
+    pub rank_by: RankBy,
+    /// A slide to evaluate every candidate's weight transfer with ([`transfer`]); its
+    /// `omega` is replaced by the case's excitation. Required by
+    /// [`RankBy::DeliveredWob`].
+    pub transfer: Option<Slide>,
 }
 
 impl Criteria {
@@ -264,6 +282,21 @@ impl Criteria {
                 );
             }
         }
+        if let Some(slide) = &self.transfer {
+            let slide = Slide {
+                omega: case.aot.omega(),
+                ..*slide
+            };
+            v.extend(transfer::check(&slide).into_iter().map(|x| Violation {
+                pointer: format!("/transfer{}", x.pointer),
+                message: x.message,
+            }));
+        } else if self.rank_by == RankBy::DeliveredWob {
+            fail(
+                "/criteria/rank_by",
+                "rank_by \"delivered_wob\" needs a transfer block (slack_off, slide_velocity) to compute the delivered weight on bit".into(),
+            );
+        }
         v
     }
 
@@ -309,10 +342,16 @@ pub struct Candidate {
     pub nearest_natural_frequency: Option<f64>,
     /// `|f − fₙ| / fₙ` for that natural frequency.
     pub frequency_margin: Option<f64>,
-    /// The rank: `effective_length` (m) when feasible, 0 otherwise (see [`scan_with`]).
+    /// The rank when feasible, 0 otherwise (see [`scan_with`]): `effective_length` (m),
+    /// or `delivered_wob` (N) under [`RankBy::DeliveredWob`].
     pub score: f64,
     /// Whether the self-consistent damping converged (false when not solved).
     pub converged: bool,
+    /// Weight on bit delivered with the tool's vibration for the criteria's slide, N
+    /// (None without a transfer block, or when the candidate was not solved).
+    pub delivered_wob: Option<f64>,
+    /// The same slide's weight on bit with the full friction (no vibration), N.
+    pub wob_without_aot: Option<f64>,
 }
 
 impl Candidate {
@@ -328,6 +367,8 @@ impl Candidate {
             frequency_margin: None,
             score: 0.0,
             converged: false,
+            delivered_wob: None,
+            wob_without_aot: None,
         }
     }
 }
@@ -351,6 +392,8 @@ pub struct Placement {
     pub element_length: f64,
     /// Whether the scan was cancelled before every candidate was evaluated.
     pub cancelled: bool,
+    /// What the candidates were ranked by.
+    pub rank_by: RankBy,
 }
 
 /// The case with its AOT moved so that its excitation point is at `position` (m from the
@@ -486,6 +529,10 @@ pub fn moved_case(case: &Case, position: f64) -> Result<Case, String> {
     moved.aot.position = (new_tool.start + offset).clamp(new_tool.start, new_tool.end());
     moved.components = components;
     moved.aot_index = aot_index;
+    // The soft-string q_N depends on where the weights are: integrate the moved string.
+    moved
+        .refresh_soft_string()
+        .map_err(|v| format!("the soft-string model failed on the moved string: {v:?}"))?;
     debug_assert!(
         check_moved(case, &moved).is_ok(),
         "moved case breaks an invariant: {:?}",
@@ -576,7 +623,12 @@ pub fn scan(case: &Case, scan: &Scan, criteria: &Criteria) -> Placement {
 ///
 /// Ranking: `score = effective_length` in metres for a feasible candidate and 0 for an
 /// infeasible one — the length of string the tool keeps moving is what reduces drag,
-/// and it reads directly as "metres of string helped". Sensitive components are a
+/// and it reads directly as "metres of string helped". Under [`RankBy::DeliveredWob`]
+/// the score is instead the weight on bit (N) that the criteria's slide delivers with
+/// the candidate's vibration ([`transfer`], on the moved string's soft-string model and
+/// the scan mesh's amplitudes): the drag reduction itself, in the units the driller
+/// reads. With a transfer block every candidate also reports both WOBs, whatever the
+/// ranking. Sensitive components are a
 /// constraint, not a trade-off: a candidate over any limit is infeasible. The best is
 /// the feasible candidate with the highest score; ties go to the larger bit displacement
 /// (more motion reaching the bit), then to the earlier candidate.
@@ -614,6 +666,8 @@ pub fn scan_with(
         },
         threshold: criteria.amplitude_threshold(omega),
         limit: criteria.acceleration_limit_g,
+        rank_by: criteria.rank_by,
+        transfer: criteria.transfer.map(|s| Slide { omega, ..s }),
     };
     let cancelled_now = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
 
@@ -730,6 +784,7 @@ pub fn scan_with(
         amplitude_threshold: setup.threshold,
         element_length,
         cancelled,
+        rank_by: criteria.rank_by,
     }
 }
 
@@ -757,6 +812,8 @@ struct Setup {
     opts: WaveOptions,
     threshold: f64,
     limit: Option<f64>,
+    rank_by: RankBy,
+    transfer: Option<Slide>,
 }
 
 /// A candidate with what the summary warnings count.
@@ -841,19 +898,48 @@ fn evaluate(case: &Case, setup: &Setup, position: f64) -> Evaluated {
             "the figures are not finite".into(),
         )));
     }
-    let feasible = over.is_empty();
+    let mut feasible = over.is_empty();
+    let mut reason = (!feasible).then(|| format!("{OVER_LIMIT}: {}", over.join("; ")));
+    let (mut delivered_wob, mut wob_without_aot) = (None, None);
+    if let Some(slide) = &setup.transfer {
+        match response::weight_transfer_with(&moved, &response::node_amplitudes(&sol), slide) {
+            Ok(t) => {
+                delivered_wob = Some(t.with_vibration.wob);
+                wob_without_aot = Some(t.without_vibration.wob);
+            }
+            Err(v) => {
+                feasible = false;
+                reason.get_or_insert_with(|| {
+                    format!(
+                        "the weight transfer could not be computed: {}",
+                        v.iter()
+                            .map(|x| x.message.as_str())
+                            .collect::<Vec<_>>()
+                            .join("; ")
+                    )
+                });
+            }
+        }
+    }
+    let score = match (feasible, setup.rank_by) {
+        (false, _) => 0.0,
+        (true, RankBy::EffectiveLength) => effective_length,
+        (true, RankBy::DeliveredWob) => delivered_wob.unwrap_or(0.0),
+    };
     Evaluated {
         candidate: Candidate {
             position,
             feasible,
-            reason: (!feasible).then(|| format!("{OVER_LIMIT}: {}", over.join("; "))),
+            reason,
             effective_length,
             bit_displacement,
             max_sensitive_acceleration_g: max_acc,
             nearest_natural_frequency: nearest,
             frequency_margin: margin,
-            score: if feasible { effective_length } else { 0.0 },
+            score,
             converged: sol.convergence.converged,
+            delivered_wob,
+            wob_without_aot,
         },
         solved: true,
         near_resonance: !notes.is_empty(),
@@ -1109,6 +1195,7 @@ mod tests {
             min_velocity: Some(f64::NAN),
             acceleration_limit_g: Some(0.0),
             element_length: Some(1e-6),
+            ..Default::default()
         };
         let p = pointers(&bad, &criteria);
         for want in [

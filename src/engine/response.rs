@@ -2,13 +2,17 @@
 //! stations, lists the natural frequencies near the excitation and says, with numbers,
 //! what the caller should be warned of.
 
+use std::sync::Arc;
+
 use num_complex::Complex64 as C;
 
-use super::case::{Case, ComponentKind, DampingMode, Model};
+use super::case::{Case, ComponentKind, DampingMode, Model, Violation};
 use super::modes::ModeCounter;
 use super::paper;
 use super::units::G;
 use super::wave::{self, WaveError, WaveSolution};
+use super::well::soft_string::{DEFAULT_MAX_SEGMENT, SoftString};
+use super::well::transfer::{self, Slide, Transfer};
 
 /// Within this relative distance of a natural frequency a warning is given.
 pub const RESONANCE_WARNING: f64 = 0.02;
@@ -117,6 +121,71 @@ pub struct Profile {
     /// Largest displacement amplitude in each sensitive component (index, m), over every
     /// mesh node in it, not only the output stations (wave model; empty for the paper's).
     pub sensitive_peaks: Vec<(usize, f64)>,
+    /// The static string (Johancsik soft-string torque and drag for the well's weight on
+    /// bit and operation), wave model; None for the paper model or when the survey
+    /// cannot be followed by minimum curvature (a warning says so).
+    pub static_load: Option<Arc<SoftString>>,
+    /// Displacement amplitude |U| at every mesh node, (s m, |U| m), from the bit up
+    /// (both sides of a jump); wave model only. Feeds the weight transfer.
+    pub amplitudes: Vec<(f64, f64)>,
+}
+
+impl Profile {
+    /// Weight transfer (see [`transfer`]) with this profile's vibration: the WOB that a
+    /// slack-off `slide.slack_off` delivers sliding with the full friction (no AOT) and
+    /// with the friction lowered by the vibration (`slide.omega` should be the
+    /// excitation's). Violations point under `/transfer`.
+    pub fn weight_transfer(&self, case: &Case, slide: &Slide) -> Result<Transfer, Vec<Violation>> {
+        weight_transfer_with(case, &self.amplitudes, slide)
+    }
+}
+
+/// |U| at every node of a wave solution, (s, |U|) in metres.
+pub fn node_amplitudes(sol: &WaveSolution) -> Vec<(f64, f64)> {
+    sol.chain
+        .nodes
+        .iter()
+        .zip(&sol.u)
+        .map(|(n, u)| (n.s, u.norm()))
+        .collect()
+}
+
+/// Weight transfer of `case` with the vibration amplitudes `amplitudes` ((s, X), m);
+/// violations of the slide point under `/transfer`.
+pub fn weight_transfer_with(
+    case: &Case,
+    amplitudes: &[(f64, f64)],
+    slide: &Slide,
+) -> Result<Transfer, Vec<Violation>> {
+    transfer::weight_transfer_case(case, DEFAULT_MAX_SEGMENT, amplitudes, slide).map_err(|v| {
+        v.into_iter()
+            .map(|x| Violation {
+                pointer: if x.pointer.starts_with("/well") {
+                    x.pointer
+                } else {
+                    format!("/transfer{}", x.pointer)
+                },
+                message: x.message,
+            })
+            .collect()
+    })
+}
+
+/// The static string of `case` for a profile, with a warning when it cannot be had.
+fn static_load_of(case: &Case, warnings: &mut Vec<String>) -> Option<Arc<SoftString>> {
+    match case.static_string() {
+        Ok(ss) => Some(ss),
+        Err(v) => {
+            warnings.push(format!(
+                "no static tension: the soft-string model cannot follow the survey ({})",
+                v.iter()
+                    .map(|x| format!("{}: {}", x.pointer, x.message))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ));
+            None
+        }
+    }
 }
 
 /// Largest |U| in every sensitive component, m: over the nodes of every link that
@@ -354,7 +423,10 @@ fn solve_wave(case: &Case) -> Result<Profile, SolveError> {
         );
     }
     let peaks = sensitive_peaks(case, &sol);
+    let static_load = static_load_of(case, &mut warnings);
     Ok(Profile {
+        static_load,
+        amplitudes: node_amplitudes(&sol),
         sensitive_peaks: peaks,
         excitation: excitation_of(case),
         omega: sol.omega,
@@ -505,6 +577,8 @@ fn solve_paper(case: &Case) -> Result<Profile, SolveError> {
         stations,
         natural_frequencies: natural,
         sensitive_peaks: Vec::new(),
+        static_load: None,
+        amplitudes: Vec::new(),
         solver: SolverReport {
             iterations: sol.modes_used,
             converged: sol.converged,

@@ -1,9 +1,12 @@
 //! Wire format ↔ engine: unit conversion on the way in, and back on the way out.
 
 use crate::engine::case::{self as ec, CaseSpec};
+use crate::engine::placement::RankBy;
 use crate::engine::response::{Profile, Side as ESide};
 use crate::engine::sweep::{PressureLaw as EPressureLaw, Sweep, SweepSpec};
 use crate::engine::units::{Quantity as Q, UnitSystem};
+use crate::engine::well::soft_string::{DEFAULT_MAX_SEGMENT, Operation, SoftStringModel};
+use crate::engine::well::transfer::{Slide, Transfer as ETransfer};
 
 use super::dto::*;
 
@@ -116,6 +119,12 @@ impl CaseParts<'_> {
                 }),
                 hole_depth: u.o(Q::Length, w.hole_depth),
                 viscous_damping: u.o(Q::ViscousDamping, w.viscous_damping),
+                normal_force: w.normal_force.map(|m| match m {
+                    NormalForceType::Inclination => ec::NormalForceModel::Inclination,
+                    NormalForceType::SoftString => ec::NormalForceModel::SoftString,
+                }),
+                weight_on_bit: u.o(Q::Force, w.weight_on_bit),
+                operation: w.operation.map(operation_in),
             })
             .unwrap_or_default();
         let end = |e: &Option<End>| {
@@ -184,6 +193,123 @@ impl CaseParts<'_> {
             structure_only: false,
         }
     }
+}
+
+fn operation_in(o: OperationType) -> Operation {
+    match o {
+        OperationType::Sliding => Operation::Sliding,
+        OperationType::TrippingIn => Operation::TrippingIn,
+        OperationType::TrippingOut => Operation::TrippingOut,
+        OperationType::Rotating => Operation::Rotating,
+    }
+}
+
+fn operation_out(o: Operation) -> OperationType {
+    match o {
+        Operation::Sliding => OperationType::Sliding,
+        Operation::TrippingIn => OperationType::TrippingIn,
+        Operation::TrippingOut => OperationType::TrippingOut,
+        Operation::Rotating => OperationType::Rotating,
+    }
+}
+
+fn normal_force_out(m: ec::NormalForceModel) -> NormalForceType {
+    match m {
+        ec::NormalForceModel::Inclination => NormalForceType::Inclination,
+        ec::NormalForceModel::SoftString => NormalForceType::SoftString,
+    }
+}
+
+/// A wire slide → the engine's (SI), at angular frequency `omega` (rad/s).
+pub fn slide(t: &Transfer, units: Units, omega: f64) -> Slide {
+    let u = In(units.system());
+    Slide {
+        slack_off: u.v(Q::Force, t.slack_off),
+        slide_velocity: u.v(Q::Velocity, t.slide_velocity),
+        omega,
+        friction_factor: t.friction_factor,
+    }
+}
+
+/// A slide's own violations, under `/transfer`.
+pub fn slide_violations(s: &Slide) -> Vec<ec::Violation> {
+    crate::engine::well::transfer::check(s)
+        .into_iter()
+        .map(|v| ec::Violation {
+            pointer: format!("/transfer{}", v.pointer),
+            message: v.message,
+        })
+        .collect()
+}
+
+/// The weight transfer in the reply's units.
+pub fn weight_transfer(t: &ETransfer, s: &Slide, mu: f64, units: Units) -> WeightTransfer {
+    let o = Out(units.system());
+    let reduced: f64 = t
+        .with_vibration
+        .profile
+        .segments
+        .iter()
+        .filter(|g| g.friction_factor < mu)
+        .map(|g| g.s1 - g.s0)
+        .sum();
+    WeightTransfer {
+        slack_off: o.v(Q::Force, s.slack_off),
+        slide_velocity: o.v(Q::Velocity, s.slide_velocity),
+        friction_factor: finite(mu),
+        free_weight: o.v(Q::Force, t.free_weight),
+        hook_load: o.v(Q::Force, t.hook_load),
+        wob_without_aot: o.v(Q::Force, t.without_vibration.wob),
+        wob_with_aot: o.v(Q::Force, t.with_vibration.wob),
+        gain: o.v(Q::Force, t.gain()),
+        sliding_without_aot: t.without_vibration.sliding,
+        sliding_with_aot: t.with_vibration.sliding,
+        reduced_friction_length: o.v(Q::Length, reduced),
+    }
+}
+
+/// The echo of a slide in the request's units, its friction factor resolved.
+pub fn transfer_echo(t: &Transfer, mu: f64) -> Transfer {
+    Transfer {
+        friction_factor: Some(t.friction_factor.unwrap_or(mu)),
+        ..t.clone()
+    }
+}
+
+/// The static-string block of a profile (wave model).
+pub fn well_static(case: &ec::Case, profile: &Profile, units: Units) -> Option<WellStatic> {
+    let ss = profile.static_load.as_ref()?;
+    let o = Out(units.system());
+    let model = SoftStringModel::new(case, DEFAULT_MAX_SEGMENT).ok();
+    let free = model.map_or(0.0, |m| m.free_weight());
+    let wob = case.well.weight_on_bit;
+    // The soft string's own elements; else every component's middle and every station
+    // (along a survey q_N varies inside a component).
+    let max_q = match &case.well.soft_string {
+        Some(ss) => ss
+            .segments
+            .iter()
+            .map(|g| g.normal_force)
+            .fold(0.0, f64::max),
+        None => case
+            .components
+            .iter()
+            .map(|c| case.normal_force(c, c.start + 0.5 * c.length))
+            .chain(profile.stations.iter().filter_map(|st| {
+                st.component
+                    .map(|c| case.normal_force(&case.components[c], st.distance_from_bit))
+            }))
+            .fold(0.0, f64::max),
+    };
+    Some(WellStatic {
+        normal_force: normal_force_out(case.well.normal_force),
+        operation: operation_out(ss.operation),
+        weight_on_bit: o.v(Q::Force, ss.wob),
+        hook_load: o.v(Q::Force, ss.hook_load()),
+        free_weight: o.v(Q::Force, free),
+        friction_drag: o.v(Q::Force, (ss.hook_load() - (free - wob)).abs()),
+        max_normal_force: o.v(Q::ForcePerLength, max_q),
+    })
 }
 
 /// Converts SI to the reply's units.
@@ -337,6 +463,9 @@ pub fn resolved_inputs(case: &ec::Case, units: Units) -> Case {
             survey,
             hole_depth: Some(o.v(Q::Length, case.well.hole_depth)),
             viscous_damping: Some(o.v(Q::ViscousDamping, case.well.viscous_damping)),
+            normal_force: Some(normal_force_out(case.well.normal_force)),
+            weight_on_bit: Some(o.v(Q::Force, case.well.weight_on_bit)),
+            operation: Some(operation_out(case.well.operation)),
         },
         ends: Some(Ends {
             bit: Some(end(case.bit)),
@@ -350,6 +479,7 @@ pub fn resolved_inputs(case: &ec::Case, units: Units) -> Case {
                 .as_ref()
                 .map(|p| p.iter().map(|&x| o.v(Q::Length, x)).collect()),
         }),
+        transfer: None,
     }
 }
 
@@ -363,6 +493,7 @@ pub fn component_name(case: &ec::Case, index: Option<usize>) -> String {
 /// The profile's stations in the reply's units.
 pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station> {
     let o = Out(units.system());
+    let paper = matches!(case.model, ec::Model::Paper(_));
     let w = profile.omega;
     profile
         .stations
@@ -381,6 +512,20 @@ pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station
             acceleration: o.v(Q::Acceleration, st.acceleration(w)),
             acceleration_g: finite(st.acceleration_g(w)),
             axial_force: o.v(Q::Force, st.axial_force()),
+            static_tension: profile
+                .static_load
+                .as_ref()
+                .map(|ss| o.v(Q::Force, ss.tension_at(st.distance_from_bit))),
+            normal_force: (!paper)
+                .then_some(st.component)
+                .flatten()
+                .and_then(|c| case.components.get(c))
+                .map(|c| {
+                    o.v(
+                        Q::ForcePerLength,
+                        case.normal_force(c, st.distance_from_bit),
+                    )
+                }),
         })
         .collect()
 }
@@ -447,6 +592,8 @@ pub fn response_body(case: &ec::Case, profile: &Profile, units: Units) -> Respon
             residual: finite(profile.solver.residual),
             size: profile.solver.size,
         },
+        well: well_static(case, profile, units),
+        weight_transfer: None,
         warnings: profile.warnings.clone(),
         inputs: resolved_inputs(case, units),
     }
@@ -535,8 +682,13 @@ pub fn placement_body(
         max_sensitive_acceleration_g: c.max_sensitive_acceleration_g.map(finite),
         nearest_natural_frequency: c.nearest_natural_frequency.map(finite),
         frequency_margin: c.frequency_margin.map(finite),
-        score: o.v(Q::Length, c.score),
+        score: match placement.rank_by {
+            RankBy::EffectiveLength => o.v(Q::Length, c.score),
+            RankBy::DeliveredWob => o.v(Q::Force, c.score),
+        },
         converged: c.converged,
+        delivered_wob: c.delivered_wob.map(|w| o.v(Q::Force, w)),
+        wob_without_aot: c.wob_without_aot.map(|w| o.v(Q::Force, w)),
     };
     let best = match (placement.best, &placement.best_profile) {
         (Some(i), Some(profile)) => {
@@ -557,6 +709,10 @@ pub fn placement_body(
         best,
         amplitude_threshold: o.v(Q::Displacement, placement.amplitude_threshold),
         element_length: o.v(Q::Length, placement.element_length),
+        rank_by: match placement.rank_by {
+            RankBy::EffectiveLength => RankByType::EffectiveLength,
+            RankBy::DeliveredWob => RankByType::DeliveredWob,
+        },
         warnings: placement.warnings.clone(),
     }
 }

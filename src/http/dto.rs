@@ -112,6 +112,36 @@ pub struct SurveyStation {
     pub azimuth: f64,
 }
 
+/// Where the normal (contact) force per length q_N of the Coulomb damping
+/// `c_eq = 4μq_N/(πωX)` comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalForceType {
+    /// `q_N = w_b |sin θ|` with the buoyed weight per length w_b and the inclination θ
+    /// (default; physics.md).
+    Inclination,
+    /// Johancsik soft string: `q_N = √[(T Δα sin θ̄/Δs)² + (T Δθ/Δs + w_b sin θ̄)²]`
+    /// from the static tension T (integrated from the bit up for `weight_on_bit` and
+    /// `operation`), the dogleg and the weight. Equal to `inclination` in a straight
+    /// hole.
+    SoftString,
+}
+
+/// What the string is doing in the soft-string (torque and drag) integration: the sign
+/// of the friction term `dT/ds = w_b cos θ + σ μ q_N`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum OperationType {
+    /// Drilling in slide mode, the string moves down (σ = −1; default).
+    Sliding,
+    /// Running in the hole, slack-off (σ = −1).
+    TrippingIn,
+    /// Pulling out of the hole, pick-up (σ = +1).
+    TrippingOut,
+    /// Rotating without axial motion: no axial friction (σ = 0).
+    Rotating,
+}
+
 /// The well.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -135,6 +165,37 @@ pub struct Well {
     /// Viscous damping per length: N·s/m² | lbf·s/ft². Default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub viscous_damping: Option<f64>,
+    /// Normal force model of the Coulomb damping (default `inclination`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal_force: Option<NormalForceType>,
+    /// Static weight on bit for the soft-string integration (compression at the bit,
+    /// ≥ 0): N | lbf. Default 0 (off bottom).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight_on_bit: Option<f64>,
+    /// What the string is doing, for the soft-string friction (default `sliding`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub operation: Option<OperationType>,
+}
+
+/// A slide to compute the weight transfer for: the driller slacks off `slack_off` below
+/// the free (rotating, frictionless) string weight and the string slides down at
+/// `slide_velocity`; the weight on bit is found with the full friction (without the
+/// AOT) and with the friction lowered by the computed vibration,
+/// `μ_eff = μ·(2/π)·asin(v_s/(ωX))` where `ωX > v_s` (Littmann, Storck & Wallaschek
+/// 2001), along the Johancsik soft-string model (sliding).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"slack_off": 150000.0, "slide_velocity": 0.008333}))]
+pub struct Transfer {
+    /// Slack-off ΔH below the free string weight (≥ 0): N | lbf. The hook load while
+    /// sliding is `free_weight − slack_off`.
+    pub slack_off: f64,
+    /// Steady sliding velocity v_s (> 0, e.g. the rate of penetration; 30 m/h =
+    /// 0.008333 m/s): m/s | ft/s.
+    pub slide_velocity: f64,
+    /// Friction factor μ of the transfer (≥ 0); default the well's `friction_factor`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_factor: Option<f64>,
 }
 
 /// End condition type.
@@ -315,6 +376,9 @@ pub struct Case {
     /// Output stations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub output: Option<Output>,
+    /// Optional weight-transfer calculation (wave model): the reply's `weight_transfer`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transfer: Option<Transfer>,
 }
 
 /// The excitation as resolved.
@@ -364,6 +428,64 @@ pub struct Station {
     pub acceleration_g: f64,
     /// Dynamic axial force amplitude |EA U'|: N | lbf.
     pub axial_force: f64,
+    /// Static axial load (tension +) of the Johancsik soft-string integration for the
+    /// well's `weight_on_bit` and `operation`, whatever the normal force model: N | lbf
+    /// (wave model).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_tension: Option<f64>,
+    /// Normal (contact) force per length q_N the Coulomb damping uses here (the well's
+    /// `normal_force` model): N/m | lbf/ft (wave model).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normal_force: Option<f64>,
+}
+
+/// The static string in its well (Johancsik soft-string torque and drag).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct WellStatic {
+    /// The normal force model the damping used.
+    pub normal_force: NormalForceType,
+    /// The operation of the soft-string integration.
+    pub operation: OperationType,
+    /// Weight on bit (compression at the bit): N | lbf.
+    pub weight_on_bit: f64,
+    /// Hook load: the static tension at the top of the string: N | lbf.
+    pub hook_load: f64,
+    /// Free (rotating, frictionless) string weight Σ w_b ΔTVD, the reference of drag and
+    /// slack-off: N | lbf.
+    pub free_weight: f64,
+    /// Friction drag |hook_load − (free_weight − weight_on_bit)| (0 when rotating): N | lbf.
+    pub friction_drag: f64,
+    /// Largest normal force per length along the string that the damping uses: N/m | lbf/ft.
+    pub max_normal_force: f64,
+}
+
+/// The weight that reaches the bit for the request's slide, with and without the AOT.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct WeightTransfer {
+    /// Slack-off below the free string weight: N | lbf.
+    pub slack_off: f64,
+    /// Sliding velocity v_s: m/s | ft/s.
+    pub slide_velocity: f64,
+    /// Friction factor μ used.
+    pub friction_factor: f64,
+    /// Free (rotating, frictionless) string weight: N | lbf.
+    pub free_weight: f64,
+    /// Hook load while sliding, free_weight − slack_off: N | lbf.
+    pub hook_load: f64,
+    /// Weight on bit with the full friction μ (no vibration): N | lbf.
+    pub wob_without_aot: f64,
+    /// Weight on bit with μ_eff = μ·(2/π)·asin(v_s/(ωX)) where the computed vibration's
+    /// velocity amplitude ωX exceeds v_s: N | lbf.
+    pub wob_with_aot: f64,
+    /// wob_with_aot − wob_without_aot (≥ 0): N | lbf.
+    pub gain: f64,
+    /// Whether the slack-off overcomes the drag without the AOT (false: the string hangs
+    /// up and no weight reaches the bit).
+    pub sliding_without_aot: bool,
+    /// The same with the AOT.
+    pub sliding_with_aot: bool,
+    /// Length of string whose friction the vibration lowers (ωX > v_s): m | ft.
+    pub reduced_friction_length: f64,
 }
 
 /// How the solver went.
@@ -412,6 +534,12 @@ pub struct ResponseBody {
     pub summary: Summary,
     /// Solver report.
     pub solver: Solver,
+    /// The static string (wave model): hook load, weight on bit, drag.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub well: Option<WellStatic>,
+    /// Weight transfer with and without the AOT, when the request has `transfer`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weight_transfer: Option<WeightTransfer>,
     /// Warnings, each with its numbers: resonance, non-convergence, use outside validity.
     pub warnings: Vec<String>,
     /// The case with every default filled in.
@@ -669,6 +797,20 @@ pub struct Criteria {
     /// Mesh element of the scan: m | ft (default 10 m, ≈0.3 % of the converged answer; the best profile uses the case's own mesh).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub element_length: Option<f64>,
+    /// What ranks the candidates (default `effective_length`; `delivered_wob` needs the
+    /// request's `transfer`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rank_by: Option<RankByType>,
+}
+
+/// What ranks the placement candidates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RankByType {
+    /// Length of string vibrating at or above the threshold (default).
+    EffectiveLength,
+    /// Weight on bit delivered with the tool for the request's `transfer` slide.
+    DeliveredWob,
 }
 
 /// `POST /v1/placement` request: a case whose AOT is the tool to move, the scan and the criteria.
@@ -698,6 +840,10 @@ pub struct PlacementRequest {
     /// Criteria.
     #[serde(default)]
     pub criteria: Option<Criteria>,
+    /// A slide for the weight transfer of every candidate (each then reports
+    /// `delivered_wob` and `wob_without_aot`); needed by `criteria.rank_by: delivered_wob`.
+    #[serde(default)]
+    pub transfer: Option<Transfer>,
 }
 
 /// One candidate position.
@@ -720,10 +866,18 @@ pub struct Candidate {
     pub nearest_natural_frequency: Option<f64>,
     /// |f − fₙ|/fₙ for it.
     pub frequency_margin: Option<f64>,
-    /// Rank: the effective length (m | ft) when feasible, 0 otherwise.
+    /// Rank when feasible, 0 otherwise: the effective length (m | ft), or under
+    /// `rank_by: delivered_wob` the delivered weight on bit (N | lbf).
     pub score: f64,
     /// Whether the self-consistent damping converged.
     pub converged: bool,
+    /// Weight on bit delivered with the tool's vibration for the request's `transfer`:
+    /// N | lbf (only with `transfer`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delivered_wob: Option<f64>,
+    /// The same slide's weight on bit with the full friction (no vibration): N | lbf.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wob_without_aot: Option<f64>,
 }
 
 /// The best candidate with its full profile.
@@ -753,6 +907,8 @@ pub struct PlacementBody {
     pub amplitude_threshold: f64,
     /// Mesh element of the scan: m | ft.
     pub element_length: f64,
+    /// What ranked the candidates.
+    pub rank_by: RankByType,
     /// Warnings.
     pub warnings: Vec<String>,
 }

@@ -9,3 +9,6 @@
 pub mod soft_string;
 pub mod survey;
 pub mod transfer;
+
+#[cfg(test)]
+mod coupling_tests;

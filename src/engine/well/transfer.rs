@@ -157,7 +157,9 @@ impl Transfer {
     }
 }
 
-fn check(slide: &Slide) -> Vec<Violation> {
+/// The slide's own rules (before any string is integrated): pointers `/slack_off`,
+/// `/slide_velocity`, `/omega`, `/friction_factor`.
+pub fn check(slide: &Slide) -> Vec<Violation> {
     let mut v = Vec::new();
     let mut need = |ok: bool, pointer: &str, message: String| {
         if !ok {

@@ -5,10 +5,10 @@ use axum::http::HeaderMap;
 use axum::response::Response;
 
 use crate::engine::case::{Case, Violation};
-use crate::engine::placement::{self, Criteria, Scan};
+use crate::engine::placement::{self, Criteria, RankBy, Scan};
 use crate::engine::units::Quantity as Q;
 use crate::http::convert::{self, CaseParts};
-use crate::http::dto::{PlacementBody, PlacementRequest, Problem};
+use crate::http::dto::{PlacementBody, PlacementRequest, Problem, RankByType};
 use crate::http::error::{ApiBody, ApiError};
 use crate::http::handlers::{body, cached};
 use crate::http::negotiate::{Repr, negotiate};
@@ -57,6 +57,11 @@ pub fn prepare(req: &PlacementRequest) -> Result<(Case, Scan, Criteria), ApiErro
         min_velocity: c.min_velocity.map(|v| to_si(Q::Velocity, v)),
         acceleration_limit_g: c.acceleration_limit_g,
         element_length: c.element_length.map(|v| to_si(Q::Length, v)),
+        rank_by: match c.rank_by {
+            None | Some(RankByType::EffectiveLength) => RankBy::EffectiveLength,
+            Some(RankByType::DeliveredWob) => RankBy::DeliveredWob,
+        },
+        transfer: req.transfer.as_ref().map(|t| convert::slide(t, units, 0.0)),
     };
     let case = parts.to_spec().validate().map_err(ApiError::invalid)?;
     let mut violations = scan.validate(&case);
@@ -69,8 +74,10 @@ pub fn prepare(req: &PlacementRequest) -> Result<(Case, Scan, Criteria), ApiErro
 
 /// Move the AOT along the string (the bit depth stays; the tool's length comes out of
 /// the top component), solve the wave model at every candidate, and rank them by the
-/// length of string vibrating above the threshold, with sensitive components' acceleration
-/// limits as constraints. Returns every candidate and the best one's full profile.
+/// length of string vibrating above the threshold (or, with `criteria.rank_by:
+/// "delivered_wob"` and a `transfer` slide, by the weight on bit the slide delivers with
+/// the tool's vibration), with sensitive components' acceleration limits as
+/// constraints. Returns every candidate and the best one's full profile.
 ///
 /// `Accept: text/csv` gives the candidate table, `Accept: image/svg+xml` a plot.
 #[utoipa::path(post, path = "/v1/placement", tag = "analysis",

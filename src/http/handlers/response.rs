@@ -4,7 +4,9 @@ use axum::extract::State;
 use axum::http::HeaderMap;
 use axum::response::Response;
 
+use crate::engine::case as ec;
 use crate::engine::response;
+use crate::engine::well::transfer::Slide;
 use crate::http::convert::{self, CaseParts};
 use crate::http::dto::{Case, Problem, ResponseBody};
 use crate::http::error::{ApiBody, ApiError};
@@ -13,8 +15,46 @@ use crate::http::negotiate::{Repr, negotiate};
 use crate::http::render;
 use crate::http::state::App;
 
+/// The request in engine terms (SI), validated: the case and its weight-transfer slide
+/// (every bad field of both at once).
+pub fn prepare(case: &Case) -> Result<(ec::Case, Option<Slide>), ApiError> {
+    let parts = CaseParts::from(case);
+    let units = parts.units;
+    let valid = parts.to_spec().validate();
+    let omega = valid.as_ref().map_or(1.0, |c| c.aot.omega());
+    let slide = case
+        .transfer
+        .as_ref()
+        .map(|t| convert::slide(t, units, omega));
+    let mut violations = match &valid {
+        Ok(_) => Vec::new(),
+        Err(v) => v.clone(),
+    };
+    if let Some(s) = &slide {
+        violations.extend(convert::slide_violations(s));
+        if let Ok(c) = &valid
+            && matches!(c.model, ec::Model::Paper(_))
+        {
+            violations.push(ec::Violation {
+                pointer: "/transfer".into(),
+                message: "the weight transfer needs the wave model's amplitudes along the whole string; the paper model has only its bar".into(),
+            });
+        }
+    }
+    match valid {
+        Ok(c) if violations.is_empty() => Ok((c, slide)),
+        _ => Err(ApiError::invalid(violations)),
+    }
+}
+
 /// Solve a case: displacement, phase, velocity, acceleration and axial force at every
 /// station, the natural frequencies below 2f, warnings, and the resolved inputs.
+///
+/// With `well.normal_force: "soft_string"` the Coulomb damping's normal force comes from
+/// the Johancsik soft-string model; every wave-model station reports its static tension
+/// and normal force, and `well` the hook load and drag. With `transfer` the reply's
+/// `weight_transfer` gives the weight on bit a slack-off delivers with and without the
+/// tool's vibration.
 ///
 /// `Accept: text/csv` gives the station table, `Accept: image/svg+xml` a plot.
 #[utoipa::path(post, path = "/v1/response", tag = "analysis",
@@ -38,22 +78,33 @@ pub async fn post_response(
     let case = req.value;
     let parts = CaseParts::from(&case);
     let units = parts.units;
-    let valid = parts.to_spec().validate().map_err(ApiError::invalid)?;
+    let (valid, slide) = prepare(&case)?;
+    let transfer_in = case.transfer.clone();
     let app2 = app.clone();
     cached(&app, "/v1/response", repr, req.raw, || async move {
-        let (valid, profile) = app2
+        let (valid, profile, transfer) = app2
             .compute("response", move |_| {
                 let p = response::solve(&valid);
-                (valid, p)
+                let t = match (&p, &slide) {
+                    (Ok(p), Some(s)) => Some(p.weight_transfer(&valid, s)),
+                    _ => None,
+                };
+                (valid, p, t)
             })
             .await?;
         let profile = profile.map_err(|e| ApiError::Unsolvable(e.to_string()))?;
+        let transfer = transfer.transpose().map_err(ApiError::invalid)?;
         let sys = units.system();
         Ok(body(
             repr,
             || {
-                serde_json::to_vec(&convert::response_body(&valid, &profile, units))
-                    .unwrap_or_default()
+                let mut reply = convert::response_body(&valid, &profile, units);
+                if let (Some(t), Some(s), Some(wire)) = (&transfer, &slide, &transfer_in) {
+                    let mu = s.friction_factor.unwrap_or(valid.well.friction_factor);
+                    reply.weight_transfer = Some(convert::weight_transfer(t, s, mu, units));
+                    reply.inputs.transfer = Some(convert::transfer_echo(wire, mu));
+                }
+                serde_json::to_vec(&reply).unwrap_or_default()
             },
             || render::profile_csv(&valid, &profile, sys),
             || render::profile_svg(&valid, &profile, sys),
