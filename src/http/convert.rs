@@ -515,7 +515,8 @@ pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station
             static_tension: profile
                 .static_load
                 .as_ref()
-                .map(|ss| o.v(Q::Force, ss.tension_at(st.distance_from_bit))),
+                // + 0.0: the bit's −WOB of 0 is written 0, not −0.
+                .map(|ss| o.v(Q::Force, ss.tension_at(st.distance_from_bit)) + 0.0),
             normal_force: (!paper)
                 .then_some(st.component)
                 .flatten()
