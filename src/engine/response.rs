@@ -536,6 +536,11 @@ fn solve_paper(case: &Case) -> Result<Profile, SolveError> {
     if case.well.viscous_damping > 0.0 {
         warnings.push("the paper model ignores viscous_damping".into());
     }
+    if case.well.normal_force == super::case::NormalForceModel::SoftString {
+        warnings.push(
+            "the paper model ignores normal_force \"soft_string\": it takes the normal force as the whole weight m g".into(),
+        );
+    }
     if !matches!(case.well.inclination, super::case::Inclination::Uniform(x) if (x - 90.0).abs() < 1e-12)
     {
         warnings.push("the paper model ignores the inclination: it takes the normal force as the whole weight m g".into());

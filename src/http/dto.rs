@@ -571,6 +571,9 @@ pub struct ModesRequest {
     /// Output stations for mode shapes.
     #[serde(default)]
     pub output: Option<Output>,
+    /// Ignored by modes (accepted so a whole case can be posted).
+    #[serde(default)]
+    pub transfer: Option<Transfer>,
     /// Highest frequency, Hz (≤ 500).
     #[schema(example = 40.0)]
     pub max_frequency: f64,
@@ -671,6 +674,9 @@ pub struct SweepRequest {
     /// Ignored by sweeps (accepted so a whole case can be posted).
     #[serde(default)]
     pub output: Option<Output>,
+    /// Ignored by sweeps (accepted so a whole case can be posted).
+    #[serde(default)]
+    pub transfer: Option<Transfer>,
     /// The grid.
     pub sweep: SweepGrid,
     /// Observed stations, distance from the bit: m | ft.

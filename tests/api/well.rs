@@ -84,7 +84,10 @@ async fn the_default_normal_force_leaves_every_example_bit_identical() {
             );
             assert_eq!(body["inputs"]["well"]["normal_force"], "inclination");
             assert_eq!(body["inputs"]["well"]["operation"], "sliding");
-            assert_eq!(num(&body["inputs"]["well"]["weight_on_bit"]), 0.0);
+            assert_eq!(
+                num(&body["inputs"]["well"]["weight_on_bit"]).to_bits(),
+                0f64.to_bits()
+            );
             if body["model"] == "wave" {
                 assert!(st.iter().all(|s| s["static_tension"].is_number()));
                 assert!(st.iter().all(|s| s["normal_force"].is_number()));
@@ -239,7 +242,7 @@ async fn the_aot_raises_the_weight_on_bit_and_without_friction_changes_nothing()
         assert!(b <= 150e3 + 1e-6);
         assert!((num(&t["hook_load"]) - (num(&t["free_weight"]) - 150e3)).abs() < 1e-6);
         assert!(num(&t["reduced_friction_length"]) > 0.0);
-        assert_eq!(num(&t["friction_factor"]), 0.2);
+        assert_eq!(num(&t["friction_factor"]).to_bits(), 0.2f64.to_bits());
         assert_eq!(body["inputs"]["transfer"]["friction_factor"], json!(0.2));
     }
     // μ = 0 in the transfer: all the slack-off reaches the bit either way.
@@ -254,7 +257,7 @@ async fn the_aot_raises_the_weight_on_bit_and_without_friction_changes_nothing()
     free["well"]["viscous_damping"] = json!(200.0);
     let t = app.ok("/v1/response", &free).await["weight_transfer"].clone();
     assert_eq!(t["wob_with_aot"], t["wob_without_aot"]);
-    assert_eq!(num(&t["gain"]), 0.0);
+    assert_eq!(num(&t["gain"]).to_bits(), 0f64.to_bits());
 }
 
 #[tokio::test]
@@ -439,4 +442,47 @@ async fn bad_well_and_transfer_fields_are_named() {
     c["criteria"] = json!({"rank_by": "wob"});
     let (status, _, p) = problem(app.post_json("/v1/placement", &c).await).await;
     assert_eq!((status, p), (422, vec!["/criteria/rank_by".to_string()]));
+}
+
+#[tokio::test]
+async fn modes_and_sweeps_take_the_soft_string_model() {
+    let app = spawn_app().await;
+    let mut base = app.example("aot3-baseline").await;
+    base["well"]["survey"] = build_survey();
+    base["well"]["mud_density"] = json!(1200.0);
+    let mut soft = base.clone();
+    soft["well"]["normal_force"] = json!("soft_string");
+    soft["well"]["weight_on_bit"] = json!(30e3);
+    // Undamped modes do not see the normal force: the same frequencies.
+    let modes = |c: &Value| {
+        let mut c = c.clone();
+        c["max_frequency"] = json!(40.0);
+        c
+    };
+    let (a, b) = (
+        app.ok("/v1/modes", &modes(&base)).await,
+        app.ok("/v1/modes", &modes(&soft)).await,
+    );
+    assert_eq!(a["natural_frequencies"], b["natural_frequencies"]);
+    // A sweep runs the soft-string damping at every frequency: at the case's own
+    // frequency it gives the response's amplitude.
+    let tool = num(&app.ok("/v1/response", &soft).await["excitation"]["position"]);
+    let mut sweep = soft.clone();
+    sweep["sweep"] =
+        json!({"from": 18.0, "to": 19.0, "step": 1.0, "pressure_law": {"type": "constant"}});
+    sweep["observe"] = json!([tool + 500.0]);
+    let s = app.ok("/v1/sweep", &sweep).await;
+    let mut at = soft.clone();
+    at["output"] = json!({"points": [tool + 500.0]});
+    let r = app.ok("/v1/response", &at).await;
+    let want = num(&station_near(&r, tool + 500.0)["displacement"]);
+    let got = num(&s["points"][1]["displacement"][0]);
+    assert!((got - want).abs() <= 1e-3 * want, "{got} vs {want}");
+    let mut plain = sweep.clone();
+    plain["well"] = base["well"].clone();
+    let p = app.ok("/v1/sweep", &plain).await;
+    assert_ne!(
+        p["points"][1]["displacement"],
+        s["points"][1]["displacement"]
+    );
 }

@@ -231,7 +231,10 @@ fn a_profile_reports_the_static_string_for_both_models() {
     spec2.well.normal_force = Some(NormalForceModel::SoftString);
     let c2 = spec2.validate().unwrap();
     let p2 = response::solve(&c2).unwrap();
-    assert_eq!(p2.static_load.as_ref().unwrap().hook_load(), ss.hook_load());
+    assert_eq!(
+        (p2.static_load.as_ref().unwrap().hook_load()).to_bits(),
+        (ss.hook_load()).to_bits()
+    );
 }
 
 #[test]
@@ -265,7 +268,10 @@ fn the_vibration_never_lowers_the_delivered_weight_and_without_friction_changes_
                 },
             )
             .unwrap();
-        assert_eq!(free.with_vibration.wob, free.without_vibration.wob);
+        assert_eq!(
+            (free.with_vibration.wob).to_bits(),
+            (free.without_vibration.wob).to_bits()
+        );
         assert!((free.with_vibration.wob - 150e3).abs() < 1e-6);
     }
     // Bad slides are named under /transfer.
@@ -306,7 +312,7 @@ fn moving_the_tool_integrates_the_moved_string_again() {
     fresh.well.soft_string = None;
     let again =
         crate::engine::well::soft_string::solve(&fresh, &fresh.soft_string_options()).unwrap();
-    assert_eq!(again.hook_load(), ss.hook_load());
+    assert_eq!((again.hook_load()).to_bits(), (ss.hook_load()).to_bits());
     assert!(!std::sync::Arc::ptr_eq(
         ss,
         case.well.soft_string.as_ref().unwrap()
@@ -348,7 +354,7 @@ fn ranking_by_delivered_wob_picks_the_candidate_that_delivers_most() {
         .0;
     assert_eq!(best, argmax);
     for c in out.candidates.iter().filter(|c| c.feasible) {
-        assert_eq!(c.score, c.delivered_wob.unwrap());
+        assert_eq!((c.score).to_bits(), (c.delivered_wob.unwrap()).to_bits());
         assert!(c.delivered_wob.unwrap() >= c.wob_without_aot.unwrap());
     }
     // Without a transfer block the ranking cannot be asked for.
@@ -371,7 +377,7 @@ fn ranking_by_delivered_wob_picks_the_candidate_that_delivers_most() {
     );
     assert_eq!(plain.best, with_t.best);
     for (a, b) in plain.candidates.iter().zip(&with_t.candidates) {
-        assert_eq!(a.score, b.score);
+        assert_eq!((a.score).to_bits(), (b.score).to_bits());
         assert!(a.delivered_wob.is_none());
         assert!(!b.feasible || b.delivered_wob.is_some());
     }
