@@ -20,7 +20,7 @@ use std::borrow::Cow;
 use std::fmt::Write as _;
 
 use crate::engine::case::Case;
-use crate::engine::placement::Placement;
+use crate::engine::placement::{Placement, RankBy};
 use crate::engine::response::{Profile, Side};
 use crate::engine::sweep::Sweep;
 use crate::engine::units::{Quantity, UnitSystem};
@@ -183,10 +183,22 @@ pub fn sweep_csv(sweep: &Sweep, observe: &[f64], units: UnitSystem) -> String {
 
 /// The placement scan as CSV, one row per candidate in scan order: position, feasible,
 /// effective length, bit displacement, worst sensitive acceleration (empty when none is
-/// sensitive), nearest natural frequency and margin, score, reason.
+/// sensitive), nearest natural frequency and margin, score (a length, or a force under
+/// `rank_by: delivered_wob`), with a weight transfer the delivered WOB with and without
+/// the tool, and the reason.
 pub fn placement_csv(placement: &Placement, units: UnitSystem) -> String {
     use Quantity::*;
-    let header = vec![
+    // The score is a length, or a force when the candidates are ranked by delivered WOB.
+    let score_unit = match placement.rank_by {
+        RankBy::EffectiveLength => Length,
+        RankBy::DeliveredWob => Force,
+    };
+    // With a weight transfer, two more columns (before the reason).
+    let wob = placement
+        .candidates
+        .iter()
+        .any(|c| c.delivered_wob.is_some());
+    let mut header = vec![
         format!("position [{}]", Length.symbol(units)),
         "feasible".to_string(),
         format!("effective_length [{}]", Length.symbol(units)),
@@ -194,15 +206,19 @@ pub fn placement_csv(placement: &Placement, units: UnitSystem) -> String {
         "max_sensitive_acceleration_g [g]".to_string(),
         "nearest_natural_frequency [Hz]".to_string(),
         "frequency_margin [1]".to_string(),
-        format!("score [{}]", Length.symbol(units)),
-        "reason".to_string(),
+        format!("score [{}]", score_unit.symbol(units)),
     ];
+    if wob {
+        header.push(format!("delivered_wob [{}]", Force.symbol(units)));
+        header.push(format!("wob_without_aot [{}]", Force.symbol(units)));
+    }
+    header.push("reason".to_string());
     let opt = |v: Option<f64>| v.map_or_else(String::new, csv_num);
     let rows: Vec<Vec<String>> = placement
         .candidates
         .iter()
         .map(|c| {
-            vec![
+            let mut row = vec![
                 csv_num(units.from_si(Length, c.position)),
                 c.feasible.to_string(),
                 csv_num(units.from_si(Length, c.effective_length)),
@@ -210,9 +226,14 @@ pub fn placement_csv(placement: &Placement, units: UnitSystem) -> String {
                 opt(c.max_sensitive_acceleration_g),
                 opt(c.nearest_natural_frequency),
                 opt(c.frequency_margin),
-                csv_num(units.from_si(Length, c.score)),
-                c.reason.clone().unwrap_or_default(),
-            ]
+                csv_num(units.from_si(score_unit, c.score)),
+            ];
+            if wob {
+                row.push(opt(c.delivered_wob.map(|w| units.from_si(Force, w))));
+                row.push(opt(c.wob_without_aot.map(|w| units.from_si(Force, w))));
+            }
+            row.push(c.reason.clone().unwrap_or_default());
+            row
         })
         .collect();
     csv_table(&header, &rows)

@@ -293,6 +293,21 @@ async fn placement_ranked_by_delivered_wob_returns_the_argmax() {
         assert!(num(&c["delivered_wob"]) >= num(&c["wob_without_aot"]));
     }
     assert!(body["best"]["stations"][0]["static_tension"].is_number());
+    // The CSV carries the WOB columns and the score's unit.
+    let csv = app
+        .post_accept("/v1/placement", &case, "text/csv")
+        .await
+        .text()
+        .await
+        .unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.contains("score [N]")
+            && header.contains("delivered_wob [N]")
+            && header.contains("wob_without_aot [N]")
+            && header.ends_with(",reason"),
+        "{header}"
+    );
     // The transfer alone does not change the default ranking.
     case["criteria"] = json!({});
     let with_t = app.ok("/v1/placement", &case).await;
