@@ -1,3 +1,11 @@
+"""Write inclination-golden.json: the /v1/response figures of every example and three
+variants, from a running aosd. It was run once against the build of commit 5e87029 (before
+the soft-string normal force existed), so tests/api/well.rs can check that the default
+`normal_force: "inclination"` path still gives the same bits.
+
+Usage, from the repository root, with that build serving on PORT:
+    python3 tests/data/well/gen-golden.py PORT tests/data/well/inclination-golden.json
+"""
 import json, copy, urllib.request, sys
 port = sys.argv[1]
 cases = {}
