@@ -74,9 +74,20 @@ impl Chain {
     /// Build the chain of `case` with elements no longer than `h_max` (use `f64::INFINITY`
     /// for one element per uniform piece).
     pub fn build(case: &Case, h_max: f64, excitation: Excitation, tool: ToolAs) -> Chain {
+        // Room for every element and point link, so the vectors never regrow.
+        let capacity = if h_max.is_finite() {
+            case.components
+                .iter()
+                .map(|c| (c.length / h_max).ceil() as usize + 3)
+                .sum::<usize>()
+        } else {
+            3 * case.components.len()
+        };
+        let mut nodes = Vec::with_capacity(capacity + 1);
+        nodes.push(Node { s: 0.0, mass: 0.0 });
         let mut chain = Chain {
-            nodes: vec![Node { s: 0.0, mass: 0.0 }],
-            links: Vec::new(),
+            nodes,
+            links: Vec::with_capacity(capacity),
         };
         let aot = case.aot;
         for (ci, c) in case.components.iter().enumerate() {

@@ -25,10 +25,6 @@ pub struct BarElement {
     pub k11: C,
     /// Off-diagonal entry `−EAκ csc κh`, N/m.
     pub k12: C,
-    /// cot κh.
-    cot: C,
-    /// csc κh.
-    csc: C,
     /// `(κh)²`.
     w: C,
 }
@@ -100,9 +96,13 @@ fn series_terms(w: C) -> usize {
     }
 }
 
-/// `Σ cₙ wⁿ` by Horner's rule.
-fn horner(c: &[f64], w: C) -> C {
-    c.iter().rev().fold(C::new(0.0, 0.0), |acc, &a| acc * w + a)
+/// `(Σ aₙ wⁿ, Σ bₙ wⁿ)` by Horner's rule, interleaved.
+fn horner2(a: &[f64], b: &[f64], w: C) -> (C, C) {
+    let zero = C::new(0.0, 0.0);
+    a.iter()
+        .zip(b)
+        .rev()
+        .fold((zero, zero), |(p, q), (&x, &y)| (p * w + x, q * w + y))
 }
 
 /// `Σ n cₙ wⁿ⁻¹` by Horner's rule.
@@ -137,23 +137,16 @@ impl BarElement {
         let k2 = C::new(m * omega * omega, -omega * c) / ea;
         let kappa = sqrt_upper(k2);
         let w = k2 * (h * h);
-        let (k11, k12, cot, csc) = if w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
+        let (k11, k12) = if w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
             // z cot z and z csc z are entire in w = z² inside |w| < π²: no trigonometry.
             let n = series_terms(w);
-            let (g, s) = (horner(&ZCOT[..n], w), horner(&ZCSC[..n], w));
+            let (g, s) = horner2(&ZCOT[..n], &ZCSC[..n], w);
             let stiff = ea / h;
-            let z = kappa * h;
-            let inv_z = if z.norm_sqr() > 0.0 {
-                z.inv()
-            } else {
-                C::new(0.0, 0.0)
-            };
-            (g * stiff, -s * stiff, g * inv_z, s * inv_z)
+            (g * stiff, -s * stiff)
         } else {
-            let z = kappa * h;
-            let (cot, csc) = cot_csc(z);
+            let (cot, csc) = cot_csc(kappa * h);
             let s = kappa * ea;
-            (s * cot, -s * csc, cot, csc)
+            (s * cot, -s * csc)
         };
         BarElement {
             kappa,
@@ -161,8 +154,6 @@ impl BarElement {
             h,
             k11,
             k12,
-            cot,
-            csc,
             w,
         }
     }
@@ -183,9 +174,10 @@ impl BarElement {
             );
         }
         let z = self.kappa * self.h;
+        let (cot, csc) = cot_csc(z);
         let f = C::new(0.0, -omega) / (2.0 * self.kappa);
-        let d11 = self.cot - z * self.csc * self.csc;
-        let d12 = self.csc * (z * self.cot - 1.0);
+        let d11 = cot - z * csc * csc;
+        let d12 = csc * (z * cot - 1.0);
         (f * d11, f * d12)
     }
 
@@ -379,8 +371,6 @@ mod tests {
                 "c={c} h={h}: {} vs {k12}",
                 el.k12
             );
-            assert!((el.cot - cot).norm() <= 1e-13 * cot.norm());
-            assert!((el.csc - csc).norm() <= 1e-13 * csc.norm());
         }
     }
 

@@ -7,12 +7,26 @@ use num_complex::Complex64 as C;
 /// `du`), overwriting `b` with x. Partial pivoting keeps it stable for the indefinite
 /// dynamic stiffness between resonances. Returns false if A is singular.
 pub fn solve_complex(dl: &mut [C], d: &mut [C], du: &mut [C], b: &mut [C]) -> bool {
+    let mut du2 = Vec::new();
+    solve_complex_with(dl, d, du, b, &mut du2)
+}
+
+/// [`solve_complex`] with the fill-in buffer supplied (reused between solves).
+pub fn solve_complex_with(
+    dl: &mut [C],
+    d: &mut [C],
+    du: &mut [C],
+    b: &mut [C],
+    du2: &mut Vec<C>,
+) -> bool {
     let n = d.len();
     if n == 0 {
         return true;
     }
-    // du2 holds the second super-diagonal created by row swaps.
-    let mut du2 = vec![C::new(0.0, 0.0); n];
+    // du2 holds the second super-diagonal created by row swaps; only entries written
+    // by a swap are read.
+    du2.clear();
+    du2.resize(n, C::new(0.0, 0.0));
     for i in 0..n - 1 {
         if d[i].l1_norm() >= dl[i].l1_norm() {
             if d[i] == C::new(0.0, 0.0) {

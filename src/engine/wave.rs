@@ -247,6 +247,8 @@ struct System {
     /// Jacobian is ~1 MB: allocating it per step costs page faults).
     jac: Jacobian,
     rhs: Vec<[f64; 2]>,
+    /// Fill-in of the tridiagonal LU.
+    fill: Vec<C>,
 }
 
 impl System {
@@ -273,6 +275,7 @@ impl System {
             b: vec![z; n],
             jac: Jacobian::default(),
             rhs: Vec::new(),
+            fill: Vec::new(),
         }
     }
 }
@@ -828,11 +831,12 @@ fn linear_solve(
         let value = u[win.hi] - sys.off[win.hi];
         hold(sys, dhi, value, false, (dlo, dhi));
     }
-    if !tridiag::solve_complex(
+    if !tridiag::solve_complex_with(
         &mut sys.dl[dlo..dhi],
         &mut sys.d[dlo..=dhi],
         &mut sys.du[dlo..dhi],
         &mut sys.b[dlo..=dhi],
+        &mut sys.fill,
     ) {
         return Err(WaveError::Singular);
     }
