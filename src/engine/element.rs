@@ -248,13 +248,19 @@ fn ratios(kappa: C, t: f64, h: f64) -> (C, C) {
 /// Undamped element entries `(k11, k12)` at ω for the natural-frequency count, and the
 /// number of its own clamped–clamped modes strictly below ω (Wittrick–Williams J₀).
 pub fn undamped_entries(ea: f64, m: f64, omega: f64, h: f64) -> (f64, f64, usize) {
+    let (k11, k12, j0, _) = undamped_entries_sin(ea, m, omega, h);
+    (k11, k12, j0)
+}
+
+/// [`undamped_entries`] and `sin kh` (whose zeros are the element's poles).
+pub fn undamped_entries_sin(ea: f64, m: f64, omega: f64, h: f64) -> (f64, f64, usize, f64) {
     let k = omega * (m / ea).sqrt();
     let z = k * h;
     if z < 1e-8 {
         // Static limit, with the consistent-mass correction.
         let k11 = ea / h - m * omega * omega * h / 3.0;
         let k12 = -ea / h - m * omega * omega * h / 6.0;
-        return (k11, k12, 0);
+        return (k11, k12, 0, z);
     }
     let (s, c) = z.sin_cos();
     // J₀ from the same rounding as the entries: sin z > 0 on (2kπ, (2k+1)π). Near a
@@ -270,7 +276,7 @@ pub fn undamped_entries(ea: f64, m: f64, omega: f64, h: f64) -> (f64, f64, usize
             j0 += 1;
         }
     }
-    (ea * k * c / s, -ea * k / s, j0)
+    (ea * k * c / s, -ea * k / s, j0, s)
 }
 
 #[cfg(test)]

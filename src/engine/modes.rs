@@ -8,7 +8,7 @@
 
 use super::case::{Case, End, Excitation};
 use super::chain::{Chain, Link, ToolAs};
-use super::element::undamped_entries;
+use super::element::undamped_entries_sin;
 use super::tridiag::inertia;
 use num_complex::Complex64 as C;
 
@@ -92,16 +92,42 @@ pub struct ModeCounter {
     chain: Chain,
     bit: End,
     top: End,
+    /// `h √(m/EA)` of each bar link (kh = ω × this), 0 for springs.
+    transit: Vec<f64>,
+    /// The last few evaluations: bracket ends are asked for their count, then their
+    /// determinant, then again by Brent's method; each costs a sine per element.
+    memo: std::cell::RefCell<Memo>,
+}
+
+/// A small ring of `(ω, inertia(ω))`.
+#[derive(Default)]
+struct Memo {
+    entries: [(f64, (usize, f64, f64)); 6],
+    next: usize,
 }
 
 impl ModeCounter {
     /// Build from a case: the AOT as its pipe body (plus k_s in series in force mode),
     /// one element per uniform piece.
     pub fn new(case: &Case, excitation: Excitation) -> Self {
+        let chain = Chain::build(case, f64::INFINITY, excitation, ToolAs::Structure);
+        let transit = chain
+            .links
+            .iter()
+            .map(|l| match l {
+                Link::Bar(b) => (b.m / b.ea).sqrt() * b.h,
+                _ => 0.0,
+            })
+            .collect();
         ModeCounter {
-            chain: Chain::build(case, f64::INFINITY, excitation, ToolAs::Structure),
+            chain,
             bit: case.bit,
             top: case.top,
+            transit,
+            memo: std::cell::RefCell::new(Memo {
+                entries: [(f64::NAN, (0, 0.0, 0.0)); 6],
+                next: 0,
+            }),
         }
     }
 
@@ -110,30 +136,67 @@ impl ModeCounter {
         self.inertia(omega).0
     }
 
-    /// `(J(ω), sign of det K(ω), ln |det K(ω)|)` of the reduced dynamic stiffness.
+    /// `(J(ω), sign of D(ω), ln |D(ω)|)` of the reduced dynamic stiffness, with
+    /// `D = det K × Π sin(k_e h_e)`: the determinant with its element poles removed.
     /// On an element's pole itself (entries infinite) the count is taken just below it,
     /// which counts the same roots "strictly below ω" unless one lies within 1e-9 of it.
     fn inertia(&self, omega: f64) -> (usize, f64, f64) {
-        let on_pole = self.chain.links.iter().any(|l| match l {
-            Link::Bar(b) => {
-                let z = omega * (b.m / b.ea).sqrt() * b.h;
-                let pi = std::f64::consts::PI;
-                z > 0.5 && (z - (z / pi).round() * pi).abs() < 1e-9 * z
-            }
-            _ => false,
+        let bits = omega.to_bits();
+        if let Some(&(_, hit)) = self
+            .memo
+            .borrow()
+            .entries
+            .iter()
+            .find(|(w, _)| w.to_bits() == bits)
+        {
+            return hit;
+        }
+        let value = self.inertia_uncached(omega);
+        let mut memo = self.memo.borrow_mut();
+        let slot = memo.next;
+        memo.entries[slot] = (omega, value);
+        memo.next = (slot + 1) % memo.entries.len();
+        value
+    }
+
+    fn inertia_uncached(&self, omega: f64) -> (usize, f64, f64) {
+        let on_pole = self.transit.iter().any(|&t| {
+            let z = omega * t;
+            let pi = std::f64::consts::PI;
+            z > 0.5 && (z - (z / pi).round() * pi).abs() < 1e-9 * z
         });
         let omega = if on_pole { omega * (1.0 - 1e-9) } else { omega };
         let nodes = &self.chain.nodes;
         let n = nodes.len();
-        let mut d = vec![0.0; n];
-        let mut e = vec![0.0; n.saturating_sub(1)];
+        // Strings have a few dozen pieces: keep the matrix on the stack then.
+        const STACK: usize = 64;
+        let (mut d_stack, mut e_stack) = ([0.0; STACK], [0.0; STACK]);
+        let (mut d_heap, mut e_heap) = (Vec::new(), Vec::new());
+        let (d, e): (&mut [f64], &mut [f64]) = if n <= STACK {
+            (&mut d_stack[..n], &mut e_stack[..n.saturating_sub(1)])
+        } else {
+            d_heap.resize(n, 0.0);
+            e_heap.resize(n.saturating_sub(1), 0.0);
+            (&mut d_heap, &mut e_heap)
+        };
         let mut j0 = 0;
         let w2 = omega * omega;
+        // Π sin(k_e h_e), as sign and log: det K carries a simple pole at each element's
+        // clamped–clamped frequency, so det K × Π sin is smooth there (see `refine`).
+        let (mut sin_sign, mut sin_log, mut sin_product) = (1.0f64, 0.0f64, 1.0f64);
         for (i, link) in self.chain.links.iter().enumerate() {
             let (k11, k12) = match *link {
                 Link::Bar(b) => {
-                    let (k11, k12, j) = undamped_entries(b.ea, b.m, omega, b.h);
+                    let (k11, k12, j, sin) = undamped_entries_sin(b.ea, b.m, omega, b.h);
                     j0 += j;
+                    if sin < 0.0 {
+                        sin_sign = -sin_sign;
+                    }
+                    sin_product *= sin.abs();
+                    if sin_product < 1e-150 {
+                        sin_log += sin_product.ln();
+                        sin_product = 1.0;
+                    }
                     (k11, k12)
                 }
                 Link::Spring { k, .. } => (k, -k),
@@ -161,11 +224,12 @@ impl ModeCounter {
                 }
             }
         }
+        let sin_log = sin_log + sin_product.ln();
         if lo >= hi {
-            return (j0, 1.0, 0.0);
+            return (j0, sin_sign, sin_log);
         }
         let (neg, sign, log) = inertia(&d[lo..hi], &e[lo..hi.saturating_sub(1).max(lo)]);
-        (j0 + neg, sign, log)
+        (j0 + neg, sign * sin_sign, log + sin_log)
     }
 
     /// Element clamped–clamped frequencies (the poles of det K) inside (lo, hi), rad/s.
@@ -186,8 +250,10 @@ impl ModeCounter {
     }
 
     /// Refine the single natural frequency in (lo, hi) (J(lo) = n − 1, J(hi) = n):
-    /// step over the poles of det K with counts, then Brent's method on det K, which
-    /// is continuous and changes sign once on the pole-free bracket that is left.
+    /// step over the poles of det K with counts, then Brent's method on
+    /// `D = det K × Π sin(k_e h_e)`, which changes sign once on the pole-free bracket
+    /// that is left and, unlike det K, stays smooth up to its ends (which may sit just
+    /// above a pole): superlinear steps instead of bisection near the poles.
     fn refine(&self, n: usize, mut lo: f64, mut hi: f64) -> f64 {
         for p in self.poles_between(lo, hi) {
             if p <= lo || p >= hi {

@@ -70,6 +70,9 @@ pub fn inertia(d: &[f64], e: &[f64]) -> (usize, f64, f64) {
     let mut count = 0;
     let mut sign = 1.0;
     let mut log = 0.0;
+    // |det| as a running product, folded into `log` before it can leave the range of
+    // doubles: one logarithm per ~1e150 instead of one per pivot.
+    let mut product = 1.0f64;
     let mut pivot = 1.0;
     for i in 0..d.len() {
         let off = if i == 0 { 0.0 } else { e[i - 1] };
@@ -81,9 +84,18 @@ pub fn inertia(d: &[f64], e: &[f64]) -> (usize, f64, f64) {
             count += 1;
             sign = -sign;
         }
-        log += pivot.abs().ln();
+        let a = pivot.abs();
+        if !(1e-150..=1e150).contains(&a) || !(1e-150..=1e150).contains(&product) {
+            log += product.ln();
+            product = 1.0;
+            if !(1e-150..=1e150).contains(&a) {
+                log += a.ln();
+                continue;
+            }
+        }
+        product *= a;
     }
-    (count, sign, log)
+    (count, sign, log + product.ln())
 }
 
 /// Number of negative eigenvalues of the real symmetric tridiagonal matrix with diagonal
