@@ -7,6 +7,7 @@ use num_complex::Complex64 as C;
 use super::case::{Case, ComponentKind, DampingMode, Model};
 use super::modes::ModeCounter;
 use super::paper;
+use super::time_domain::{self, TimeError, TimeOptions, TimeSolution};
 use super::units::G;
 use super::wave::{self, WaveError, WaveSolution};
 
@@ -513,4 +514,191 @@ fn solve_paper(case: &Case) -> Result<Profile, SolveError> {
         },
         warnings,
     })
+}
+
+/// The wave model against the time domain along the string (comparison mode).
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// Per station (the time-domain stations).
+    pub stations: Vec<time_domain::StationDifference>,
+    /// How the wave model's self-consistent damping went.
+    pub wave_solver: SolverReport,
+    /// Index in `stations` of the largest |difference|.
+    pub largest: Option<usize>,
+    /// The amplitude that counts as vibrating, m: [`VIBRATING_FRACTION`] × δ.
+    pub threshold: f64,
+    /// Farthest distance above the tool, m, where the wave model's |U| ≥ threshold (0
+    /// when none).
+    pub reach_wave: f64,
+    /// The same for the time-domain first harmonic, m.
+    pub reach_time: f64,
+}
+
+/// Fraction of δ above which a station counts as vibrating in the comparison summary.
+pub const VIBRATING_FRACTION: f64 = 0.01;
+
+/// A time-domain profile: the stations (first harmonic) as a [`Profile`], so that the
+/// wave model's renderers apply, with the full solution and the optional comparison.
+#[derive(Debug, Clone)]
+pub struct TimeProfile {
+    /// First harmonic at the wave model's stations; `solver` carries periods (as
+    /// iterations), converged, the last period-to-period change / δ (as residual) and
+    /// the elements.
+    pub profile: Profile,
+    /// The time-domain solution (peaks, means, histories, energy, time step).
+    pub td: TimeSolution,
+    /// The comparison with the wave model, when asked for.
+    pub comparison: Option<Comparison>,
+}
+
+/// Why a time-domain profile could not be made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TimeProfileError {
+    /// The time-domain solver refused (options, no damping).
+    Time(TimeError),
+    /// The natural-frequency check or the comparison's wave solve refused.
+    Solve(SolveError),
+}
+
+impl std::fmt::Display for TimeProfileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TimeProfileError::Time(e) => e.fmt(f),
+            TimeProfileError::Solve(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for TimeProfileError {}
+
+/// Solve `case` in the time domain (true Coulomb friction, [`time_domain::solve`]) and,
+/// with `compare`, with the wave model at the case's wave settings too.
+pub fn solve_time_domain(
+    case: &Case,
+    opts: &TimeOptions,
+    compare: bool,
+) -> Result<TimeProfile, TimeProfileError> {
+    let td = time_domain::solve(case, opts).map_err(TimeProfileError::Time)?;
+    let f = case.aot.frequency;
+    let natural = string_frequencies(case, 2.0 * f);
+    let mut warnings = Vec::new();
+    resonance_check(f, &natural, case.is_damped(), &mut warnings)
+        .map_err(TimeProfileError::Solve)?;
+    if !td.converged {
+        let change = if td.change < f64::MAX {
+            format!("{:.3e} δ", td.change)
+        } else {
+            "not measured (fewer than two periods after the ramp)".to_string()
+        };
+        warnings.push(format!(
+            "non-convergence: the periodic steady state was not detected within max_periods = {} periods (last period-to-period change {change}, steady_tolerance {:.1e} δ); the figures are from the last period integrated",
+            opts.max_periods, opts.steady_tolerance
+        ));
+    }
+    let rel = td.energy.relative_difference;
+    if rel.abs() > ENERGY_WARNING {
+        warnings.push(format!(
+            "energy balance: over the last period the excitation work ({:.4e} J) and the dissipation ({:.4e} J) differ by {:.2} %, more than {:.0} %; the state is not periodic yet or the mesh is coarse",
+            td.energy.excitation_work,
+            td.energy.friction_dissipation + td.energy.viscous_dissipation,
+            100.0 * rel,
+            100.0 * ENERGY_WARNING
+        ));
+    }
+    let stations = td
+        .stations
+        .iter()
+        .map(|st| Station {
+            distance_from_bit: st.distance_from_bit,
+            distance_from_tool: st.distance_from_bit - case.aot.position,
+            component: Some(st.component),
+            side: st.side,
+            u: st.u,
+            n: st.n,
+        })
+        .collect();
+    let comparison = if compare {
+        let wopts = case.wave_options();
+        let wave = wave::solve(case, &wopts, None)
+            .map_err(|_| TimeProfileError::Solve(undamped_error(f, &natural)))?;
+        if !wave.convergence.converged {
+            warnings.push(format!(
+                "comparison: the wave model's self-consistent damping did not converge in {} iterations (residual {:.3e} δ, tolerance {:.1e} δ); its profile is the last iterate",
+                wave.convergence.iterations, wave.convergence.residual, wopts.tolerance
+            ));
+        }
+        let diffs = time_domain::compare(case, &wave, &td);
+        let largest = diffs
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.difference.abs().total_cmp(&b.1.difference.abs()))
+            .map(|(i, _)| i);
+        let threshold = VIBRATING_FRACTION * case.aot.delta();
+        let reach = |amp: fn(&time_domain::StationDifference) -> f64| {
+            diffs
+                .iter()
+                .filter(|x| x.distance_from_tool > 0.0 && amp(x) >= threshold)
+                .map(|x| x.distance_from_tool)
+                .fold(0.0, f64::max)
+        };
+        Some(Comparison {
+            reach_wave: reach(|x| x.wave),
+            reach_time: reach(|x| x.time),
+            threshold,
+            largest,
+            wave_solver: SolverReport {
+                iterations: wave.convergence.iterations,
+                converged: wave.convergence.converged,
+                residual: wave.convergence.residual,
+                size: wave.chain.bar_count(),
+            },
+            stations: diffs,
+        })
+    } else {
+        None
+    };
+    let profile = Profile {
+        excitation: excitation_of(case),
+        omega: td.omega,
+        stations,
+        natural_frequencies: natural,
+        solver: SolverReport {
+            iterations: td.periods,
+            converged: td.converged,
+            residual: td.change,
+            size: td.elements,
+        },
+        warnings,
+        sensitive_peaks: time_sensitive_peaks(case, &td),
+    };
+    Ok(TimeProfile {
+        profile,
+        td,
+        comparison,
+    })
+}
+
+/// Relative energy mismatch over the last period above which a warning is given.
+pub const ENERGY_WARNING: f64 = 0.01;
+
+/// Largest first-harmonic |U| in every sensitive component, m: at the nodes inside it
+/// and at both its ends (a short component may hold no node).
+fn time_sensitive_peaks(case: &Case, td: &TimeSolution) -> Vec<(usize, f64)> {
+    case.components
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.sensitive)
+        .map(|(ci, c)| {
+            let (a, b) = (c.start, c.start + c.length);
+            let inside = td
+                .node_s
+                .iter()
+                .zip(&td.node_u)
+                .filter(|(s, _)| **s > a && **s < b)
+                .map(|(_, u)| u.norm())
+                .fold(0.0, f64::max);
+            let ends = td.probe(a, true).norm().max(td.probe(b, false).norm());
+            (ci, inside.max(ends))
+        })
+        .collect()
 }

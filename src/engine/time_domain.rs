@@ -315,6 +315,11 @@ pub struct TimeStation {
     pub half_peak_to_peak: f64,
     /// Mean displacement over the last period, m (static offsets locked in by friction).
     pub mean: f64,
+    /// Largest |velocity| over the last period, m/s (velocities at the half steps of
+    /// the central-difference scheme).
+    pub peak_velocity: f64,
+    /// First-harmonic axial force phasor, N, tension + (see [`TimeSolution::probe_force`]).
+    pub n: C,
 }
 
 /// Displacement over the last period at one requested station.
@@ -377,6 +382,9 @@ pub struct TimeSolution {
     pub node_s: Vec<f64>,
     /// First-harmonic phasor at every node, m.
     pub node_u: Vec<C>,
+    /// Stiffness of every link (nodes i, i+1), N/m, and whether it carries the string's
+    /// tension as `k (u_{i+1} − u_i)` (bars and passive point springs; not the tool).
+    link_k: Vec<(f64, bool)>,
 }
 
 impl TimeSolution {
@@ -385,6 +393,31 @@ impl TimeSolution {
     pub fn probe(&self, s: f64, above: bool) -> C {
         let (i, j, w) = locate(&self.node_s, &self.point_links(), s, above);
         self.node_u[i] * (1.0 - w) + self.node_u[j] * w
+    }
+
+    /// First-harmonic axial force phasor at `s`, N, tension +: `k (U_j − U_i)` of the
+    /// link holding `s`; at a node, the mean over its tension-carrying links (the bars on
+    /// either side; a point spring's own force at its place). Constant per linear
+    /// element, so O(h) from the exact force at a free end (where it is 0).
+    pub fn probe_force(&self, s: f64, above: bool) -> C {
+        let (i, j, _) = locate(&self.node_s, &self.point_links(), s, above);
+        let force = |l: usize| {
+            let (k, carries) = self.link_k[l];
+            carries.then(|| (self.node_u[l + 1] - self.node_u[l]) * k)
+        };
+        if i != j {
+            return force(i).unwrap_or_default();
+        }
+        let near: Vec<C> = [i.checked_sub(1), (i < self.link_k.len()).then_some(i)]
+            .into_iter()
+            .flatten()
+            .filter_map(force)
+            .collect();
+        if near.is_empty() {
+            C::new(0.0, 0.0)
+        } else {
+            near.iter().sum::<C>() / near.len() as f64
+        }
     }
 
     /// Indices of the zero-length links (pairs of coincident nodes).
@@ -487,7 +520,33 @@ pub fn solve(case: &Case, opts: &TimeOptions) -> Result<TimeSolution, TimeError>
         &station_weights,
         &history_weights,
     )?;
-    let stations = stations_at
+    let link_k: Vec<(f64, bool)> = mesh
+        .k
+        .iter()
+        .enumerate()
+        .map(|(l, &k)| {
+            let tool = matches!(mesh.jump, Some((a, _)) if a == l)
+                || matches!(mesh.spring, Some((a, _)) if a == l);
+            (k, k > 0.0 && !tool)
+        })
+        .collect();
+    let mut sol = TimeSolution {
+        omega,
+        delta,
+        dt,
+        steps_per_period: steps,
+        elements: mesh.bars,
+        periods: run.periods,
+        converged: run.converged,
+        change: run.change,
+        stations: Vec::new(),
+        histories: Vec::new(),
+        energy: run.energy,
+        node_s: mesh.s.clone(),
+        node_u: run.node_u,
+        link_k,
+    };
+    sol.stations = stations_at
         .iter()
         .zip(&run.stations)
         .map(|(&(s, side, comp), r)| TimeStation {
@@ -497,9 +556,11 @@ pub fn solve(case: &Case, opts: &TimeOptions) -> Result<TimeSolution, TimeError>
             u: r.u,
             half_peak_to_peak: r.half_peak_to_peak,
             mean: r.mean,
+            peak_velocity: r.peak_velocity,
+            n: sol.probe_force(s, side == Some(Side::Above)),
         })
         .collect();
-    let histories = opts
+    sol.histories = opts
         .history_at
         .iter()
         .zip(run.histories)
@@ -512,21 +573,7 @@ pub fn solve(case: &Case, opts: &TimeOptions) -> Result<TimeSolution, TimeError>
             u,
         })
         .collect();
-    Ok(TimeSolution {
-        omega,
-        delta,
-        dt,
-        steps_per_period: steps,
-        elements: mesh.bars,
-        periods: run.periods,
-        converged: run.converged,
-        change: run.change,
-        stations,
-        histories,
-        energy: run.energy,
-        node_s: mesh.s.clone(),
-        node_u: run.node_u,
-    })
+    Ok(sol)
 }
 
 /// Shortest wavelength at the excitation frequency over the components, m.
@@ -802,6 +849,7 @@ struct StationResult {
     u: C,
     half_peak_to_peak: f64,
     mean: f64,
+    peak_velocity: f64,
 }
 
 /// What a run returns.
@@ -1338,6 +1386,7 @@ fn run(
     let ns = stations.len();
     let mut lo = vec![f64::INFINITY; ns];
     let mut hi = vec![f64::NEG_INFINITY; ns];
+    let mut vmax = vec![0.0f64; ns];
     let mut hist: Vec<Vec<f64>> = vec![Vec::with_capacity(SAMPLES_PER_PERIOD); histories.len()];
     let interp = |u: &[f64], &(i, j, w): &(usize, usize, f64)| u[i] * (1.0 - w) + u[j] * w;
     for j in 0..p.steps {
@@ -1357,6 +1406,9 @@ fn run(
             }
         }
         it.step(k, Some(&mut energy));
+        for (q, st) in stations.iter().enumerate() {
+            vmax[q] = vmax[q].max(interp(&it.v, st).abs());
+        }
         k += 1;
     }
     period += 1;
@@ -1370,6 +1422,7 @@ fn run(
             u: node_u[i] * (1.0 - w) + node_u[j] * w,
             half_peak_to_peak: 0.5 * (hi[q] - lo[q]),
             mean: node_mean[i] * (1.0 - w) + node_mean[j] * w,
+            peak_velocity: vmax[q],
         })
         .collect();
     let dissipated = energy.friction + energy.viscous;
@@ -1380,9 +1433,9 @@ fn run(
         0.0
     };
     let finite = node_u.iter().all(|z| z.is_finite())
-        && station_results
-            .iter()
-            .all(|r| r.half_peak_to_peak.is_finite() && r.mean.is_finite())
+        && station_results.iter().all(|r| {
+            r.half_peak_to_peak.is_finite() && r.mean.is_finite() && r.peak_velocity.is_finite()
+        })
         && hist.iter().flatten().all(|x| x.is_finite())
         && energy.work.is_finite()
         && dissipated.is_finite();
@@ -1563,6 +1616,50 @@ mod tests {
                 td.energy.relative_difference.abs() < 2e-3,
                 "{name}: energy {:?}",
                 td.energy
+            );
+        }
+    }
+
+    /// The axial force and the peak velocity, linear case (μ = 0, viscous damping): the
+    /// element forces `k (U_j − U_i)` agree with the wave model's `EA U'` within 1 % of the
+    /// peak force at every station, and the largest |v| over the period is ω|U| within
+    /// 1 % of the peak velocity (the motion is harmonic).
+    #[test]
+    fn linear_axial_force_and_peak_velocity_match_the_wave_model() {
+        let mut spec = uniform(500.0, 0.0);
+        spec.bit = end(EndType::Fixed, None, None);
+        spec.well.viscous_damping = Some(300.0);
+        let case = spec.validate().unwrap();
+        let wave = wave_linear(&case);
+        let td = solve(&case, &TimeOptions::default()).unwrap();
+        assert!(td.converged);
+        let probe =
+            |st: &TimeStation| wave.probe(st.distance_from_bit, st.side == Some(Side::Above));
+        let n_peak = td
+            .stations
+            .iter()
+            .map(|st| probe(st).n.norm())
+            .fold(0.0, f64::max);
+        let v_peak = td
+            .stations
+            .iter()
+            .map(|st| td.omega * probe(st).u.norm())
+            .fold(0.0, f64::max);
+        for st in &td.stations {
+            let w = probe(st);
+            assert!(
+                (st.n - w.n).norm() < 0.01 * n_peak,
+                "N at {} m: {} vs {} (peak {n_peak:.3e} N)",
+                st.distance_from_bit,
+                st.n,
+                w.n
+            );
+            let v = td.omega * st.u.norm();
+            assert!(
+                (st.peak_velocity - v).abs() < 0.01 * v_peak,
+                "v at {} m: {} vs ω|U| {v}",
+                st.distance_from_bit,
+                st.peak_velocity
             );
         }
     }
