@@ -1,8 +1,10 @@
 //! Wire format ↔ engine: unit conversion on the way in, and back on the way out.
 
+use crate::engine::case::Violation;
 use crate::engine::case::{self as ec, CaseSpec};
-use crate::engine::response::{Profile, Side as ESide};
+use crate::engine::response::{Profile, Side as ESide, TimeProfile};
 use crate::engine::sweep::{PressureLaw as EPressureLaw, Sweep, SweepSpec};
+use crate::engine::time_domain::TimeOptions;
 use crate::engine::units::{Quantity as Q, UnitSystem};
 
 use super::dto::*;
@@ -148,7 +150,13 @@ impl CaseParts<'_> {
             x_floor: m.x_floor,
             tolerance: m.tolerance,
             max_iterations: m.max_iterations.map(|n| n as usize),
-            element_length: u.o(Q::Length, m.element_length),
+            // Time domain: element_length is the time-domain mesh (its own default and
+            // checks, `time_options`); the comparison's wave model keeps its 3 m default.
+            element_length: if m.kind == Some(ModelType::TimeDomain) {
+                None
+            } else {
+                u.o(Q::Length, m.element_length)
+            },
             bar: m.bar.as_ref().map(|b| ec::BarSpec {
                 length: u.v(Q::Length, b.length),
                 od: u.o(Q::Diameter, b.od),
@@ -381,6 +389,9 @@ pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station
             acceleration: o.v(Q::Acceleration, st.acceleration(w)),
             acceleration_g: finite(st.acceleration_g(w)),
             axial_force: o.v(Q::Force, st.axial_force()),
+            peak_displacement: None,
+            mean_displacement: None,
+            peak_velocity: None,
         })
         .collect()
 }
@@ -446,10 +457,223 @@ pub fn response_body(case: &ec::Case, profile: &Profile, units: Units) -> Respon
             converged: profile.solver.converged,
             residual: finite(profile.solver.residual),
             size: profile.solver.size,
+            periods: None,
+            steady_change: None,
+            time_step: None,
+            steps_per_period: None,
+            elements: None,
+            energy: None,
         },
         warnings: profile.warnings.clone(),
+        histories: None,
+        comparison: None,
         inputs: resolved_inputs(case, units),
     }
+}
+
+/// Fields of `model` that only the time-domain model reads, with their names.
+fn time_fields(m: &Model) -> Vec<&'static str> {
+    let mut out = Vec::new();
+    if m.cfl.is_some() {
+        out.push("cfl");
+    }
+    if m.max_periods.is_some() {
+        out.push("max_periods");
+    }
+    if m.steady_tolerance.is_some() {
+        out.push("steady_tolerance");
+    }
+    if m.history_at.is_some() {
+        out.push("history_at");
+    }
+    if m.compare.is_some() {
+        out.push("compare");
+    }
+    out
+}
+
+/// Violations of the rules on the model's type that case validation does not know:
+/// time-domain-only fields with another model, and `time_domain` on an endpoint that
+/// does not run it (`allowed` false), naming `/model/type`.
+pub fn model_type_violations(
+    model: Option<&Model>,
+    allowed: bool,
+    endpoint: &str,
+) -> Vec<Violation> {
+    let Some(m) = model else {
+        return Vec::new();
+    };
+    let td = m.kind == Some(ModelType::TimeDomain);
+    let mut out = Vec::new();
+    if td && !allowed {
+        out.push(Violation {
+            pointer: "/model/type".into(),
+            message: format!(
+                "model type time_domain is not available on {endpoint}: it integrates one case in time (≈ 0.3 s for the baseline) and runs on /v1/response only; use \"wave\" here"
+            ),
+        });
+    }
+    if !td {
+        for f in time_fields(m) {
+            out.push(Violation {
+                pointer: format!("/model/{f}"),
+                message: format!("{f} is a time-domain option: it needs \"type\": \"time_domain\""),
+            });
+        }
+    }
+    out
+}
+
+/// The time-domain options of a `time_domain` model (SI; defaults filled in) and whether
+/// the comparison was asked for; None for other models.
+pub fn time_options(model: Option<&Model>, units: Units) -> Option<(TimeOptions, bool)> {
+    let m = model.filter(|m| m.kind == Some(ModelType::TimeDomain))?;
+    let u = In(units.system());
+    let d = TimeOptions::default();
+    Some((
+        TimeOptions {
+            element_length: u.o(Q::Length, m.element_length).unwrap_or(d.element_length),
+            cfl: m.cfl.unwrap_or(d.cfl),
+            max_periods: m.max_periods.map_or(d.max_periods, |n| n as usize),
+            steady_tolerance: m.steady_tolerance.unwrap_or(d.steady_tolerance),
+            history_at: m
+                .history_at
+                .as_ref()
+                .map(|h| h.iter().map(|&x| u.v(Q::Length, x)).collect())
+                .unwrap_or_default(),
+        },
+        m.compare.unwrap_or(false),
+    ))
+}
+
+/// The time-domain solver's violations (pointers under `/time`) as fields of `model`.
+pub fn time_violations(v: Vec<Violation>) -> Vec<Violation> {
+    v.into_iter()
+        .map(|x| Violation {
+            pointer: match x.pointer.strip_prefix("/time/") {
+                Some(rest) => format!("/model/{rest}"),
+                None => x.pointer,
+            },
+            message: x.message,
+        })
+        .collect()
+}
+
+/// Energy: J | ft·lbf.
+fn energy(units: Units, x: f64) -> f64 {
+    finite(match units {
+        Units::Si => x,
+        Units::Field => x / (crate::engine::units::FOOT * crate::engine::units::POUND_FORCE),
+    })
+}
+
+/// The `/v1/response` reply of a time-domain solve: the wave model's shape (first
+/// harmonic) plus peaks and means per station, the solver's time-domain report,
+/// histories, the comparison, and the time options echoed in `inputs.model`.
+pub fn time_response_body(
+    case: &ec::Case,
+    tp: &TimeProfile,
+    opts: &TimeOptions,
+    compare: bool,
+    units: Units,
+) -> ResponseBody {
+    let o = Out(units.system());
+    let td = &tp.td;
+    let mut body = response_body(case, &tp.profile, units);
+    body.model = ModelType::TimeDomain;
+    for (st, t) in body.stations.iter_mut().zip(&td.stations) {
+        st.peak_displacement = Some(o.v(Q::Displacement, t.half_peak_to_peak));
+        st.mean_displacement = Some(o.v(Q::Displacement, t.mean));
+        st.peak_velocity = Some(o.v(Q::Velocity, t.peak_velocity));
+    }
+    let measured = td.change < f64::MAX;
+    body.solver.periods = Some(td.periods);
+    body.solver.steady_change = measured.then(|| finite(td.change));
+    body.solver.residual = if measured {
+        finite(td.change)
+    } else {
+        f64::MAX
+    };
+    body.solver.time_step = Some(finite(td.dt));
+    body.solver.steps_per_period = Some(td.steps_per_period);
+    body.solver.elements = Some(td.elements);
+    body.solver.energy = Some(EnergyBalance {
+        excitation_work: energy(units, td.energy.excitation_work),
+        friction_dissipation: energy(units, td.energy.friction_dissipation),
+        viscous_dissipation: energy(units, td.energy.viscous_dissipation),
+        relative_mismatch: finite(td.energy.relative_difference),
+    });
+    let side = |s: Option<ESide>| {
+        s.map(|s| match s {
+            ESide::Below => Side::Below,
+            ESide::Above => Side::Above,
+        })
+    };
+    if !opts.history_at.is_empty() {
+        body.histories = Some(
+            td.histories
+                .iter()
+                .map(|h| History {
+                    distance_from_bit: o.v(Q::Length, h.distance_from_bit),
+                    side: side(h.side),
+                    time: h.time.iter().map(|&t| finite(t)).collect(),
+                    displacement: h.u.iter().map(|&x| o.v(Q::Displacement, x)).collect(),
+                })
+                .collect(),
+        );
+    }
+    if let Some(c) = &tp.comparison {
+        let largest = c.largest.map(|i| c.stations[i]);
+        body.comparison = Some(Comparison {
+            wave_solver: Solver {
+                iterations: c.wave_solver.iterations,
+                converged: c.wave_solver.converged,
+                residual: finite(c.wave_solver.residual),
+                size: c.wave_solver.size,
+                periods: None,
+                steady_change: None,
+                time_step: None,
+                steps_per_period: None,
+                elements: None,
+                energy: None,
+            },
+            stations: c
+                .stations
+                .iter()
+                .map(|d| ComparisonStation {
+                    distance_from_bit: o.v(Q::Length, d.distance_from_bit),
+                    distance_from_tool: o.v(Q::Length, d.distance_from_tool),
+                    side: side(d.side),
+                    wave_displacement: o.v(Q::Displacement, d.wave),
+                    time_domain_displacement: o.v(Q::Displacement, d.time),
+                    difference: o.v(Q::Displacement, d.difference),
+                    relative_to_delta: finite(d.relative_to_delta),
+                    phase_difference: finite(d.phase_difference_deg),
+                })
+                .collect(),
+            summary: ComparisonSummary {
+                largest_difference: largest.map_or(0.0, |d| o.v(Q::Displacement, d.difference)),
+                largest_relative_to_delta: largest.map_or(0.0, |d| finite(d.relative_to_delta)),
+                largest_at_distance_from_bit: largest
+                    .map_or(0.0, |d| o.v(Q::Length, d.distance_from_bit)),
+                largest_at_distance_from_tool: largest
+                    .map_or(0.0, |d| o.v(Q::Length, d.distance_from_tool)),
+                threshold: o.v(Q::Displacement, c.threshold),
+                vibrating_length_wave: o.v(Q::Length, c.reach_wave),
+                vibrating_length_time_domain: o.v(Q::Length, c.reach_time),
+            },
+        });
+    }
+    if let Some(m) = body.inputs.model.as_mut() {
+        m.kind = Some(ModelType::TimeDomain);
+        m.element_length = Some(o.v(Q::Length, opts.element_length));
+        m.cfl = Some(opts.cfl);
+        m.max_periods = Some(opts.max_periods as u32);
+        m.steady_tolerance = Some(opts.steady_tolerance);
+        m.history_at = Some(opts.history_at.iter().map(|&x| o.v(Q::Length, x)).collect());
+        m.compare = Some(compare);
+    }
+    body
 }
 
 /// The sweep request's grid → engine spec (SI), with the quadratic law's defaults.

@@ -179,7 +179,13 @@ pub struct Ends {
     pub top: Option<End>,
 }
 
-/// Which model.
+/// Which model: `wave` (default; the multi-section harmonic model with equivalent
+/// viscous damping for Coulomb friction), `paper` (the published single-bar model,
+/// Eqs. 13–20) or `time_domain` (the whole string integrated in time from rest with true
+/// Coulomb friction and stick–slip until the periodic steady state is detected; options
+/// `element_length`, `cfl`, `max_periods`, `steady_tolerance`, `history_at`, `compare`;
+/// on `/v1/response`, accepted by `/v1/modes`, refused by `/v1/sweep` and
+/// `/v1/placement` with 422 at `/model/type`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ModelType {
@@ -188,6 +194,11 @@ pub enum ModelType {
     Wave,
     /// The published single-bar model (paper Eqs. 13–20).
     Paper,
+    /// The whole string integrated in time from rest with true Coulomb friction (stick–slip)
+    /// until the periodic steady state is detected: first harmonic, peaks, means and
+    /// histories per station (`/v1/response`; `/v1/modes` accepts it and gives the same
+    /// undamped modes; `/v1/sweep` and `/v1/placement` refuse it).
+    TimeDomain,
 }
 
 /// How the AOT drives the string (wave model).
@@ -245,10 +256,10 @@ pub struct Bar {
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Model {
-    /// `wave` (default) or `paper`.
+    /// `wave` (default), `paper` or `time_domain`.
     #[serde(rename = "type", default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<ModelType>,
-    /// Wave: excitation (default `displacement`).
+    /// Wave and time_domain: excitation (default `displacement`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub excitation: Option<ExcitationType>,
     /// Wave: damping amplitude (default `self_consistent`).
@@ -263,9 +274,36 @@ pub struct Model {
     /// Wave: iteration budget of the self-consistent damping (default 200).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_iterations: Option<u32>,
-    /// Wave: longest mesh element: m | ft (default 3 m; within 0.1 % of the mesh-converged answer).
+    /// Longest mesh element: m | ft. Wave: default 3 m (within 0.1 % of the
+    /// mesh-converged answer). Time_domain: linear elements with lumped mass, default 1 m
+    /// (3.2808 ft; ≈ 0.3–0.4 % δ from the converged answer on the baseline), in
+    /// [0.01, 1000] m and at most λ/20 of the shortest wavelength at f; the comparison's
+    /// wave model keeps its own 3 m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub element_length: Option<f64>,
+    /// Time_domain: time step as a fraction of the explicit (CFL) stability limit
+    /// `2/ω_max`, in (0, 1] (default 0.9); the step is rounded down to a whole multiple of
+    /// 64 steps per period (at least 128).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cfl: Option<f64>,
+    /// Time_domain: budget of periods integrated from rest, ramp (4 periods) and the
+    /// recorded period included, 1 to 100000 (default 400; elements × steps per period ×
+    /// max_periods ≤ 2e9). Running out is not an error: a warning gives the numbers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_periods: Option<u32>,
+    /// Time_domain: steady-state tolerance, fraction of δ, in (0, 0.1] (default 1e-4):
+    /// the first harmonic and mean of every node change by less than this over two
+    /// successive periods, and so does the extrapolated remaining drift.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steady_tolerance: Option<f64>,
+    /// Time_domain: stations for displacement histories over the last period, distance
+    /// from the bit: m | ft (at most 100; default none). At a jump the up-hole side.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history_at: Option<Vec<f64>>,
+    /// Time_domain: also solve the wave model (self-consistent, or as `damping` says) and
+    /// report the difference per station in `comparison` (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compare: Option<bool>,
     /// Paper: the uniform bar.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bar: Option<Bar>,
@@ -362,22 +400,139 @@ pub struct Station {
     pub acceleration: f64,
     /// Acceleration amplitude in g (9.80665 m/s²).
     pub acceleration_g: f64,
-    /// Dynamic axial force amplitude |EA U'|: N | lbf.
+    /// Dynamic axial force amplitude |EA U'|: N | lbf. Time_domain: the first harmonic of
+    /// the element force (mean of the two elements at a node).
     pub axial_force: f64,
+    /// Time_domain only: half the peak-to-peak displacement over the last period: m | in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_displacement: Option<f64>,
+    /// Time_domain only: mean displacement over the last period (offset locked in by
+    /// friction): m | in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_displacement: Option<f64>,
+    /// Time_domain only: largest |velocity| over the last period: m/s | ft/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_velocity: Option<f64>,
 }
 
 /// How the solver went.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct Solver {
     /// Linear solves of the self-consistent damping on the final mesh (1 when linear);
-    /// modes summed for the paper model.
+    /// modes summed for the paper model; periods integrated for time_domain.
     pub iterations: usize,
-    /// Whether the iteration (or modal sum) reached its tolerance.
+    /// Whether the iteration (or modal sum) reached its tolerance; time_domain: whether
+    /// the periodic steady state was detected within `max_periods`.
     pub converged: bool,
-    /// Final residual: max |X_new − X|/δ (wave) or the modal remainder bound / δ (paper).
+    /// Final residual: max |X_new − X|/δ (wave), the modal remainder bound / δ (paper),
+    /// or the last period-to-period change / δ (time_domain).
     pub residual: f64,
-    /// Mesh elements (wave) or modes summed (paper).
+    /// Mesh elements (wave), modes summed (paper) or bar elements after merging short
+    /// ones (time_domain).
     pub size: usize,
+    /// Time_domain: periods integrated (ramp and recorded period included; also in
+    /// `iterations`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub periods: Option<usize>,
+    /// Time_domain: the last period-to-period change of the first harmonic and mean, max
+    /// over nodes, fraction of δ (also in `residual`); absent when the budget ended
+    /// before two periods after the ramp (`residual` is then 1.8e308, the largest double).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steady_change: Option<f64>,
+    /// Time_domain: time step, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_step: Option<f64>,
+    /// Time_domain: time steps per period.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steps_per_period: Option<usize>,
+    /// Time_domain: bar elements (also in `size`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub elements: Option<usize>,
+    /// Time_domain: the energy balance of the last period.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<EnergyBalance>,
+}
+
+/// Energy over the last period of a time-domain solve (a periodic state stores no net
+/// energy, so the work in equals the dissipation).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct EnergyBalance {
+    /// Work done by the excitation over the period: J | ft·lbf.
+    pub excitation_work: f64,
+    /// Dissipated by Coulomb friction: J | ft·lbf.
+    pub friction_dissipation: f64,
+    /// Dissipated by viscous damping: J | ft·lbf.
+    pub viscous_dissipation: f64,
+    /// (work − dissipation) / max(|work|, dissipation); a warning above 1 %.
+    pub relative_mismatch: f64,
+}
+
+/// Displacement over the last period at one requested station (time_domain).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct History {
+    /// Distance from the bit: m | ft (as requested).
+    pub distance_from_bit: f64,
+    /// At a jump or point spring: the side taken (always `above`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub side: Option<Side>,
+    /// Time from phase 0 of the excitation (δ cos ωt at its maximum), s; 64 samples.
+    pub time: Vec<f64>,
+    /// Displacement at those times: m | in.
+    pub displacement: Vec<f64>,
+}
+
+/// The wave model against the time domain at one station.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct ComparisonStation {
+    /// Distance from the bit: m | ft.
+    pub distance_from_bit: f64,
+    /// Signed distance from the excitation point, + up-hole: m | ft.
+    pub distance_from_tool: f64,
+    /// Side of a jump.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub side: Option<Side>,
+    /// Wave model amplitude |U|: m | in.
+    pub wave_displacement: f64,
+    /// Time-domain first-harmonic amplitude: m | in.
+    pub time_domain_displacement: f64,
+    /// `time_domain_displacement − wave_displacement`: m | in.
+    pub difference: f64,
+    /// `difference / δ`.
+    pub relative_to_delta: f64,
+    /// Phase of the time domain's first harmonic minus the wave model's, degrees.
+    pub phase_difference: f64,
+}
+
+/// Where the two models differ most and how far each says the vibration reaches.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct ComparisonSummary {
+    /// The largest |difference| (signed, time domain − wave): m | in.
+    pub largest_difference: f64,
+    /// The same, fraction of δ.
+    pub largest_relative_to_delta: f64,
+    /// Where: distance from the bit: m | ft.
+    pub largest_at_distance_from_bit: f64,
+    /// Where: signed distance from the tool, + up-hole: m | ft.
+    pub largest_at_distance_from_tool: f64,
+    /// Amplitude counted as vibrating, 1 % of δ: m | in.
+    pub threshold: f64,
+    /// Length of string above the tool vibrating at ≥ threshold in the wave model (the
+    /// farthest such station above the tool): m | ft.
+    pub vibrating_length_wave: f64,
+    /// The same in the time domain: m | ft.
+    pub vibrating_length_time_domain: f64,
+}
+
+/// Comparison mode (`model.compare`): the same case through the wave model and the time
+/// domain.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct Comparison {
+    /// The wave model's solver report.
+    pub wave_solver: Solver,
+    /// Per station, from the bit up.
+    pub stations: Vec<ComparisonStation>,
+    /// Headline figures.
+    pub summary: ComparisonSummary,
 }
 
 /// Figures an engineer reads first.
@@ -414,6 +569,12 @@ pub struct ResponseBody {
     pub solver: Solver,
     /// Warnings, each with its numbers: resonance, non-convergence, use outside validity.
     pub warnings: Vec<String>,
+    /// Time_domain with `history_at`: the displacement histories.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub histories: Option<Vec<History>>,
+    /// Time_domain with `compare`: the wave model against the time domain.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub comparison: Option<Comparison>,
     /// The case with every default filled in.
     pub inputs: Case,
 }

@@ -21,7 +21,7 @@ use std::fmt::Write as _;
 
 use crate::engine::case::Case;
 use crate::engine::placement::Placement;
-use crate::engine::response::{Profile, Side};
+use crate::engine::response::{Profile, Side, TimeProfile};
 use crate::engine::sweep::Sweep;
 use crate::engine::units::{Quantity, UnitSystem};
 
@@ -104,6 +104,52 @@ fn component_name(case: &Case, index: Option<usize>) -> String {
 /// (field units; SI uses m, m, m, m/s, m/s2, N). `component` is the component's name
 /// (`paper bar` for the paper model's abstract bar), `side` is `below`, `above` or empty.
 pub fn profile_csv(case: &Case, profile: &Profile, units: UnitSystem) -> String {
+    let (header, rows) = profile_table(case, profile, units);
+    csv_table(&header, &rows)
+}
+
+/// A time-domain profile as CSV: the columns of [`profile_csv`] (first harmonic), then
+/// `peak_displacement [in]` (half peak-to-peak), `mean_displacement [in]`,
+/// `peak_velocity [ft/s]`, and with the comparison `wave_displacement [in]` and
+/// `difference [in]` (time domain − wave) (field units; SI m, m/s).
+pub fn time_profile_csv(case: &Case, tp: &TimeProfile, units: UnitSystem) -> String {
+    use Quantity::*;
+    let (mut header, mut rows) = profile_table(case, &tp.profile, units);
+    header.push(format!(
+        "peak_displacement [{}]",
+        Displacement.symbol(units)
+    ));
+    header.push(format!(
+        "mean_displacement [{}]",
+        Displacement.symbol(units)
+    ));
+    header.push(format!("peak_velocity [{}]", Velocity.symbol(units)));
+    if tp.comparison.is_some() {
+        header.push(format!(
+            "wave_displacement [{}]",
+            Displacement.symbol(units)
+        ));
+        header.push(format!("difference [{}]", Displacement.symbol(units)));
+    }
+    for (i, (row, st)) in rows.iter_mut().zip(&tp.td.stations).enumerate() {
+        row.push(csv_num(units.from_si(Displacement, st.half_peak_to_peak)));
+        row.push(csv_num(units.from_si(Displacement, st.mean)));
+        row.push(csv_num(units.from_si(Velocity, st.peak_velocity)));
+        if let Some(c) = &tp.comparison {
+            let d = &c.stations[i];
+            row.push(csv_num(units.from_si(Displacement, d.wave)));
+            row.push(csv_num(units.from_si(Displacement, d.difference)));
+        }
+    }
+    csv_table(&header, &rows)
+}
+
+/// Header and rows of [`profile_csv`].
+fn profile_table(
+    case: &Case,
+    profile: &Profile,
+    units: UnitSystem,
+) -> (Vec<String>, Vec<Vec<String>>) {
     use Quantity::*;
     let header = vec![
         format!("distance_from_bit [{}]", Length.symbol(units)),
@@ -136,7 +182,7 @@ pub fn profile_csv(case: &Case, profile: &Profile, units: UnitSystem) -> String 
             ]
         })
         .collect();
-    csv_table(&header, &rows)
+    (header, rows)
 }
 
 /// The sweep as CSV, one row per solved frequency, in `units`:

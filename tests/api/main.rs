@@ -10,3 +10,4 @@ mod ops;
 mod placement;
 mod response;
 mod sweep_modes;
+mod time_domain;

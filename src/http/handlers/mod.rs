@@ -63,3 +63,19 @@ pub fn body(
         },
     }
 }
+
+/// Validate the case and add the model-type violations (time_domain here, time-domain
+/// options without it), every one at once.
+pub fn validate_with(
+    spec: crate::engine::case::CaseSpec,
+    misuse: Vec<crate::engine::case::Violation>,
+) -> Result<crate::engine::case::Case, ApiError> {
+    match spec.validate() {
+        Ok(v) if misuse.is_empty() => Ok(v),
+        Ok(_) => Err(ApiError::invalid(misuse)),
+        Err(mut v) => {
+            v.extend(misuse);
+            Err(ApiError::invalid(v))
+        }
+    }
+}

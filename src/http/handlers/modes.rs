@@ -47,7 +47,10 @@ pub async fn post_modes(
     };
     let mut spec = parts.to_spec();
     spec.structure_only = req.aot.is_none();
-    let mut violations = Vec::new();
+    // time_domain is accepted: the undamped modes do not depend on the damping model
+    // (its time options have no role here); time options without it are refused.
+    let mut violations =
+        crate::http::convert::model_type_violations(req.model.as_ref(), true, "/v1/modes");
     let fmax = req.max_frequency;
     if !(fmax.is_finite() && fmax > 0.0 && fmax <= MAX_MODES_FREQUENCY) {
         violations.push(Violation {

@@ -58,7 +58,9 @@ pub fn prepare(req: &PlacementRequest) -> Result<(Case, Scan, Criteria), ApiErro
         acceleration_limit_g: c.acceleration_limit_g,
         element_length: c.element_length.map(|v| to_si(Q::Length, v)),
     };
-    let case = parts.to_spec().validate().map_err(ApiError::invalid)?;
+    let misuse =
+        crate::http::convert::model_type_violations(req.model.as_ref(), false, "/v1/placement");
+    let case = crate::http::handlers::validate_with(parts.to_spec(), misuse)?;
     let mut violations = scan.validate(&case);
     violations.extend(criteria.validate(&case));
     if !violations.is_empty() {

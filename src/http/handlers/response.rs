@@ -4,9 +4,11 @@ use axum::extract::State;
 use axum::http::HeaderMap;
 use axum::response::Response;
 
-use crate::engine::response;
+use crate::engine::case::Case as ECase;
+use crate::engine::response::{self, TimeProfileError};
+use crate::engine::time_domain::{TimeError, TimeOptions};
 use crate::http::convert::{self, CaseParts};
-use crate::http::dto::{Case, Problem, ResponseBody};
+use crate::http::dto::{Case, Problem, ResponseBody, Units};
 use crate::http::error::{ApiBody, ApiError};
 use crate::http::handlers::{body, cached};
 use crate::http::negotiate::{Repr, negotiate};
@@ -15,6 +17,14 @@ use crate::http::state::App;
 
 /// Solve a case: displacement, phase, velocity, acceleration and axial force at every
 /// station, the natural frequencies below 2f, warnings, and the resolved inputs.
+///
+/// `"model": {"type": "time_domain"}` integrates the string in time with true Coulomb
+/// friction until the periodic steady state: the stations carry the first harmonic (as
+/// the wave model's) plus `peak_displacement`, `mean_displacement` and `peak_velocity`;
+/// `solver` reports periods, the steady-state change, the time step and the energy
+/// balance; `history_at` adds `histories`; `compare: true` adds `comparison` (the wave
+/// model per station). Not reaching the steady state within `max_periods` is a 200 with
+/// a warning.
 ///
 /// `Accept: text/csv` gives the station table, `Accept: image/svg+xml` a plot.
 #[utoipa::path(post, path = "/v1/response", tag = "analysis",
@@ -38,7 +48,15 @@ pub async fn post_response(
     let case = req.value;
     let parts = CaseParts::from(&case);
     let units = parts.units;
-    let valid = parts.to_spec().validate().map_err(ApiError::invalid)?;
+    let misuse = convert::model_type_violations(case.model.as_ref(), true, "/v1/response");
+    let valid = crate::http::handlers::validate_with(parts.to_spec(), misuse)?;
+    if let Some((opts, compare)) = convert::time_options(case.model.as_ref(), units) {
+        let v = opts.validate(&valid);
+        if !v.is_empty() {
+            return Err(ApiError::invalid(convert::time_violations(v)));
+        }
+        return time_domain(app, repr, req.raw, valid, opts, compare, units).await;
+    }
     let app2 = app.clone();
     cached(&app, "/v1/response", repr, req.raw, || async move {
         let (valid, profile) = app2
@@ -57,6 +75,47 @@ pub async fn post_response(
             },
             || render::profile_csv(&valid, &profile, sys),
             || render::profile_svg(&valid, &profile, sys),
+        ))
+    })
+    .await
+}
+
+/// The time-domain branch of `POST /v1/response`: solved on the blocking pool, replies
+/// cached like the wave model's.
+async fn time_domain(
+    app: App,
+    repr: Repr,
+    raw: axum::body::Bytes,
+    valid: ECase,
+    opts: TimeOptions,
+    compare: bool,
+    units: Units,
+) -> Result<Response, ApiError> {
+    let app2 = app.clone();
+    cached(&app, "/v1/response", repr, raw, || async move {
+        let (valid, opts, tp) = app2
+            .compute("response_time_domain", move |_| {
+                let tp = response::solve_time_domain(&valid, &opts, compare);
+                (valid, opts, tp)
+            })
+            .await?;
+        let tp = tp.map_err(|e| match e {
+            TimeProfileError::Time(TimeError::InvalidOptions(v)) => {
+                ApiError::invalid(convert::time_violations(v))
+            }
+            other => ApiError::Unsolvable(other.to_string()),
+        })?;
+        let sys = units.system();
+        Ok(body(
+            repr,
+            || {
+                serde_json::to_vec(&convert::time_response_body(
+                    &valid, &tp, &opts, compare, units,
+                ))
+                .unwrap_or_default()
+            },
+            || render::time_profile_csv(&valid, &tp, sys),
+            || render::profile_svg(&valid, &tp.profile, sys),
         ))
     })
     .await

@@ -74,7 +74,8 @@ pub fn prepare(req: &SweepRequest) -> Result<(Case, SweepSpec), ApiError> {
         model: req.model.as_ref(),
         output: req.output.as_ref(),
     };
-    let case = parts.to_spec().validate().map_err(ApiError::invalid)?;
+    let misuse = convert::model_type_violations(req.model.as_ref(), false, "/v1/sweep");
+    let case = crate::http::handlers::validate_with(parts.to_spec(), misuse)?;
     let spec = convert::sweep_spec(&req.sweep, &req.observe, &case, units);
     let mut violations = spec.validate(&case);
     if !violations.is_empty() {
