@@ -2175,15 +2175,14 @@ mod tests {
             spec.well.friction_factor = mu;
             run(format!("baseline 4 km 19 Hz μ {mu}"), spec);
         }
-        for top in [1260.14, 7260.14] {
+        // The bench's cases (`cargo bench --bench engine -- time_domain`): the string
+        // exactly 1, 2, 4, 8 km (the top pipe set; 766.96 m below it), then 10, 19, 30 Hz.
+        for km in [1.0, 2.0, 4.0, 8.0] {
             let mut spec = baseline();
-            spec.string[9].length = top;
-            run(
-                format!("baseline {:.0} km 19 Hz μ 0.2", (top + 740.0) / 1000.0),
-                spec,
-            );
+            spec.string[9].length = km * 1000.0 - 766.96;
+            run(format!("{km} km 19 Hz μ 0.2"), spec);
         }
-        for f in [10.0, 30.0] {
+        for f in [10.0, 19.0, 30.0] {
             let mut spec = baseline();
             spec.aot = AotSpec {
                 frequency: f,
