@@ -385,6 +385,11 @@ pub struct TimeSolution {
     /// Stiffness of every link (nodes i, i+1), N/m, and whether it carries the string's
     /// tension as `k (u_{i+1} − u_i)` (bars and passive point springs; not the tool).
     link_k: Vec<(f64, bool)>,
+    /// Bar mass (kg) and viscous damping (N·s/m) of every link.
+    link_inertia: Vec<(f64, f64)>,
+    /// End conditions (bit, top) as (stiffness N/m, mass kg) of the support; None when
+    /// fixed. A free end is (0, 0).
+    ends: [Option<(f64, f64)>; 2],
 }
 
 impl TimeSolution {
@@ -397,27 +402,58 @@ impl TimeSolution {
 
     /// First-harmonic axial force phasor at `s`, N, tension +: `k (U_j − U_i)` of the
     /// link holding `s`; at a node, the mean over its tension-carrying links (the bars on
-    /// either side; a point spring's own force at its place). Constant per linear
-    /// element, so O(h) from the exact force at a free end (where it is 0).
+    /// either side; a point spring's own force at its place); at the bit and the top, the
+    /// end condition's force (`(k_b − ω² M_b) U` at the bit, `−(k_t − ω² M_t) U` at the
+    /// top, 0 at a free end), except at a fixed end (the adjacent element's force).
+    /// Each link's force is carried from its middle to the node through the half
+    /// element's inertia and damping (see `link_force`), and interpolated linearly inside
+    /// an element.
     pub fn probe_force(&self, s: f64, above: bool) -> C {
-        let (i, j, _) = locate(&self.node_s, &self.point_links(), s, above);
-        let force = |l: usize| {
-            let (k, carries) = self.link_k[l];
-            carries.then(|| (self.node_u[l + 1] - self.node_u[l]) * k)
-        };
-        if i != j {
-            return force(i).unwrap_or_default();
+        let (i, j, w) = locate(&self.node_s, &self.point_links(), s, above);
+        let last = self.node_s.len() - 1;
+        if i == j && (i == 0 || i == last) {
+            let (side, sign) = if i == 0 { (0, 1.0) } else { (1, -1.0) };
+            if let Some((k, m)) = self.ends[side] {
+                return self.node_u[i] * (sign * (k - self.omega * self.omega * m));
+            }
         }
-        let near: Vec<C> = [i.checked_sub(1), (i < self.link_k.len()).then_some(i)]
-            .into_iter()
-            .flatten()
-            .filter_map(force)
-            .collect();
+        if i != j {
+            return match (self.link_force(i, i), self.link_force(i, j)) {
+                (Some(a), Some(b)) => a * (1.0 - w) + b * w,
+                _ => C::new(0.0, 0.0),
+            };
+        }
+        let near: Vec<C> = [
+            i.checked_sub(1).map(|l| (l, i)),
+            (i < self.link_k.len()).then_some((i, i)),
+        ]
+        .into_iter()
+        .flatten()
+        .filter_map(|(l, node)| self.link_force(l, node))
+        .collect();
         if near.is_empty() {
             C::new(0.0, 0.0)
         } else {
             near.iter().sum::<C>() / near.len() as f64
         }
+    }
+
+    /// The force of link `l` carried to its end node `node`: the element force
+    /// `k (U_{l+1} − U_l)` (its value at the element's middle) corrected by the inertia
+    /// and viscous damping of the half element between (`N' = m ü + c u̇`; the friction's
+    /// share, μ q_N h/2 at most, is left out). None when the link does not carry the
+    /// string's tension (the tool).
+    fn link_force(&self, l: usize, node: usize) -> Option<C> {
+        let (k, carries) = self.link_k[l];
+        if !carries {
+            return None;
+        }
+        let t = (self.node_u[l + 1] - self.node_u[l]) * k;
+        let (m, c) = self.link_inertia[l];
+        let w = self.omega;
+        // ½ ∫ (m ü + c u̇) over the half element, phasor: ½ (−ω² m + iω c) U_node.
+        let half = self.node_u[node] * C::new(-w * w * m, w * c) * 0.5;
+        Some(if node == l { t - half } else { t + half })
     }
 
     /// Indices of the zero-length links (pairs of coincident nodes).
@@ -545,6 +581,12 @@ pub fn solve(case: &Case, opts: &TimeOptions) -> Result<TimeSolution, TimeError>
         node_s: mesh.s.clone(),
         node_u: run.node_u,
         link_k,
+        link_inertia: mesh.link_inertia.clone(),
+        ends: [case.bit, case.top].map(|e| match e {
+            End::Free => Some((0.0, 0.0)),
+            End::Fixed => None,
+            End::MassSpring { stiffness, mass } => Some((stiffness, mass)),
+        }),
     };
     sol.stations = stations_at
         .iter()
@@ -604,6 +646,9 @@ struct Mesh {
     k: Vec<f64>,
     /// Bar elements.
     bars: usize,
+    /// Mass (kg) and viscous damping (N·s/m) of the bars in link i (0 for point links),
+    /// for the axial force next to a node.
+    link_inertia: Vec<(f64, f64)>,
     /// The force-mode tool: link index and F_p, N.
     spring: Option<(usize, f64)>,
     /// The displacement-mode tool: link index a (nodes a, a+1) and δ, m.
@@ -675,6 +720,7 @@ impl Mesh {
             damp: vec![0.0; n],
             fric: vec![0.0; n],
             k: vec![0.0; n - 1],
+            link_inertia: vec![(0.0, 0.0); n - 1],
             bars: 0,
             spring: None,
             jump: None,
@@ -702,6 +748,8 @@ impl Mesh {
                             unreachable!("merged spans hold bars only")
                         };
                         compliance += bar.h / bar.ea;
+                        mesh.link_inertia[w].0 += bar.m * bar.h;
+                        mesh.link_inertia[w].1 += visc * bar.h;
                         let mid = chain.nodes[li].s + 0.5 * bar.h;
                         let wb = if span > 0.0 {
                             ((mid - sa) / span).clamp(0.0, 1.0)
@@ -1620,14 +1668,26 @@ mod tests {
         }
     }
 
-    /// The axial force and the peak velocity, linear case (μ = 0, viscous damping): the
-    /// element forces `k (U_j − U_i)` agree with the wave model's `EA U'` within 1 % of the
-    /// peak force at every station, and the largest |v| over the period is ω|U| within
-    /// 1 % of the peak velocity (the motion is harmonic).
+    /// The axial force and the peak velocity, linear case (μ = 0, viscous damping), bit
+    /// fixed, mass–spring and free (N = 0 there exactly): the element forces
+    /// `k (U_j − U_i)` agree with the wave model's `EA U'` within 1 % of the peak force
+    /// at every station, and the largest |v| over the period is ω|U| within 1 % of the
+    /// peak velocity (the motion is harmonic).
     #[test]
     fn linear_axial_force_and_peak_velocity_match_the_wave_model() {
+        for bit in [
+            end(EndType::Fixed, None, None),
+            end(EndType::MassSpring, Some(1e7), Some(200.0)),
+            None,
+        ] {
+            linear_force_check(bit);
+        }
+    }
+
+    fn linear_force_check(bit: Option<EndSpec>) {
         let mut spec = uniform(500.0, 0.0);
-        spec.bit = end(EndType::Fixed, None, None);
+        let free = bit.is_none();
+        spec.bit = bit;
         spec.well.viscous_damping = Some(300.0);
         let case = spec.validate().unwrap();
         let wave = wave_linear(&case);
@@ -1661,6 +1721,9 @@ mod tests {
                 st.distance_from_bit,
                 st.peak_velocity
             );
+        }
+        if free {
+            assert!(td.stations[0].n.norm() <= 0.0, "free bit: {}", td.stations[0].n);
         }
     }
 
@@ -1696,6 +1759,7 @@ mod tests {
             damp: vec![0.0, 0.0],
             fric: vec![0.0, ratio * f0],
             k: vec![k],
+            link_inertia: vec![(0.0, 0.0)],
             bars: 0,
             spring: Some((0, f0)),
             jump: None,

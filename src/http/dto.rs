@@ -401,7 +401,8 @@ pub struct Station {
     /// Acceleration amplitude in g (9.80665 m/s²).
     pub acceleration_g: f64,
     /// Dynamic axial force amplitude |EA U'|: N | lbf. Time_domain: the first harmonic of
-    /// the element force (mean of the two elements at a node).
+    /// the element forces, carried to the station through the half element's inertia and
+    /// damping (at a free or spring end, the end condition's force).
     pub axial_force: f64,
     /// Time_domain only: half the peak-to-peak displacement over the last period: m | in.
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -457,8 +457,7 @@ async fn histories_are_returned_at_the_requested_stations() {
 
 /// Frictionless with viscous damping (linear): the time domain equals the wave model
 /// within 0.5 % of the peak amplitude at every station, phasors compared (amplitude and
-/// phase), through the API; the axial force (element forces, O(h) at the ends and
-/// the tool) within 2 % of its peak; the comparison says
+/// phase), through the API; the axial force amplitude too (measured 0.01 % of its peak); the comparison says
 /// the same.
 #[tokio::test]
 async fn frictionless_viscous_case_equals_the_wave_model() {
@@ -507,7 +506,7 @@ async fn frictionless_viscous_case_equals_the_wave_model() {
         100.0 * worst,
         100.0 * worst_n
     );
-    assert!(worst_n < 0.02, "{worst_n}");
+    assert!(worst_n < 0.005, "{worst_n}");
     assert!(worst < 0.005, "{worst}");
     let largest = num(&td["comparison"]["summary"]["largest_difference"]).abs();
     assert!(largest < 0.005 * peak, "{largest} vs {peak}");
