@@ -1723,7 +1723,11 @@ mod tests {
             );
         }
         if free {
-            assert!(td.stations[0].n.norm() <= 0.0, "free bit: {}", td.stations[0].n);
+            assert!(
+                td.stations[0].n.norm() <= 0.0,
+                "free bit: {}",
+                td.stations[0].n
+            );
         }
     }
 

@@ -380,6 +380,43 @@ fn chart_pressure(units: UnitSystem) -> (fn(f64) -> f64, &'static str) {
 /// names, and their acceleration limits are dashed horizontal lines in the lower panel.
 /// Stations sharing a distance (the two sides of a jump) draw the jump vertically.
 pub fn profile_svg(case: &Case, profile: &Profile, units: UnitSystem) -> String {
+    line_chart(&profile_chart(case, profile, units))
+}
+
+/// A time-domain profile as an SVG chart: [`profile_svg`] of the first harmonic, titled
+/// as the time domain; in comparison mode the wave model's amplitude is a dashed second
+/// line in the displacement panel, with a legend.
+pub fn time_profile_svg(case: &Case, tp: &TimeProfile, units: UnitSystem) -> String {
+    let (disp, _) = chart_displacement(units);
+    let mut chart = profile_chart(case, &tp.profile, units);
+    chart.title =
+        chart
+            .title
+            .replacen("Axial vibration profile", "Axial vibration, time domain", 1);
+    if let Some(c) = &tp.comparison {
+        let wave: Vec<(f64, f64)> = c
+            .stations
+            .iter()
+            .map(|d| {
+                (
+                    units.from_si(Quantity::Length, d.distance_from_bit),
+                    disp(d.wave),
+                )
+            })
+            .collect();
+        let panel = &mut chart.panels[0];
+        panel.series[0].name = "time domain (first harmonic)".into();
+        panel.series.push(Series {
+            name: "wave model".into(),
+            points: wave,
+            dashed: true,
+        });
+    }
+    line_chart(&chart)
+}
+
+/// The chart of [`profile_svg`].
+fn profile_chart(case: &Case, profile: &Profile, units: UnitSystem) -> Chart {
     let (disp, disp_unit) = chart_displacement(units);
     let len_unit = Quantity::Length.symbol(units);
     let x = |s: f64| units.from_si(Quantity::Length, s);
@@ -447,7 +484,7 @@ pub fn profile_svg(case: &Case, profile: &Profile, units: UnitSystem) -> String 
         fmt_sig(profile.excitation.frequency, 4),
         fmt_sig(disp(profile.excitation.displacement), 3)
     );
-    line_chart(&Chart {
+    Chart {
         title,
         x_label: format!("distance from the bit [{len_unit}]"),
         panels: vec![
@@ -472,7 +509,7 @@ pub fn profile_svg(case: &Case, profile: &Profile, units: UnitSystem) -> String 
         ],
         vlines: vec![(x(profile.excitation.position), "AOT".into())],
         bands,
-    })
+    }
 }
 
 /// The sweep as an SVG chart: displacement amplitude (mm in SI, in in field units)

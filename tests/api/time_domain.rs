@@ -557,7 +557,8 @@ async fn exhausted_budget_is_a_warning() {
 }
 
 /// CSV keeps the wave model's columns and adds the time-domain ones (and the comparison's);
-/// SVG plots the profile; a repeated request is answered identically (reply cache).
+/// SVG plots the profile (with the wave model dashed in comparison mode); a repeated
+/// request is answered identically (reply cache).
 #[tokio::test]
 async fn csv_and_svg_render_time_domain_replies() {
     let app = spawn_app().await;
@@ -593,6 +594,10 @@ async fn csv_and_svg_render_time_domain_replies() {
     assert_eq!(svg_res.status(), 200);
     let svg = svg_res.text().await.unwrap();
     assert!(svg.contains("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(
+        svg.contains("time domain") && svg.contains("wave model"),
+        "no legend"
+    );
     let again = app.ok("/v1/response", &case).await;
     assert_eq!(again, json_body);
 }

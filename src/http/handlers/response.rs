@@ -115,7 +115,7 @@ async fn time_domain(
                 .unwrap_or_default()
             },
             || render::time_profile_csv(&valid, &tp, sys),
-            || render::profile_svg(&valid, &tp.profile, sys),
+            || render::time_profile_svg(&valid, &tp, sys),
         ))
     })
     .await
