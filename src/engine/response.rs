@@ -578,7 +578,18 @@ pub fn solve_time_domain(
     opts: &TimeOptions,
     compare: bool,
 ) -> Result<TimeProfile, TimeProfileError> {
-    let td = time_domain::solve(case, opts).map_err(TimeProfileError::Time)?;
+    solve_time_domain_with(case, opts, compare, None)
+}
+
+/// [`solve_time_domain`], stopping when `cancel` turns true
+/// ([`TimeError::Cancelled`]).
+pub fn solve_time_domain_with(
+    case: &Case,
+    opts: &TimeOptions,
+    compare: bool,
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<TimeProfile, TimeProfileError> {
+    let td = time_domain::solve_with(case, opts, cancel).map_err(TimeProfileError::Time)?;
     let f = case.aot.frequency;
     let natural = string_frequencies(case, 2.0 * f);
     let mut warnings = Vec::new();

@@ -273,6 +273,11 @@ pub enum TimeError {
         /// Period in which it happened.
         period: usize,
     },
+    /// The caller's cancel flag turned true (checked once per period).
+    Cancelled {
+        /// Periods integrated when it stopped.
+        period: usize,
+    },
 }
 
 impl std::fmt::Display for TimeError {
@@ -293,6 +298,12 @@ impl std::fmt::Display for TimeError {
                 f,
                 "the time integration produced a non-finite value in period {period}"
             ),
+            TimeError::Cancelled { period } => {
+                write!(
+                    f,
+                    "the time integration was cancelled after {period} periods"
+                )
+            }
         }
     }
 }
@@ -521,6 +532,16 @@ pub fn compare(case: &Case, wave: &WaveSolution, td: &TimeSolution) -> Vec<Stati
 /// Solve `case` in the time domain with true Coulomb friction until the periodic steady
 /// state (see the module documentation).
 pub fn solve(case: &Case, opts: &TimeOptions) -> Result<TimeSolution, TimeError> {
+    solve_with(case, opts, None)
+}
+
+/// [`solve`], stopping with [`TimeError::Cancelled`] at the end of a period once
+/// `cancel` turns true (the client went away).
+pub fn solve_with(
+    case: &Case,
+    opts: &TimeOptions,
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<TimeSolution, TimeError> {
     let violations = opts.validate(case);
     if !violations.is_empty() {
         return Err(TimeError::InvalidOptions(violations));
@@ -555,6 +576,7 @@ pub fn solve(case: &Case, opts: &TimeOptions) -> Result<TimeSolution, TimeError>
         },
         &station_weights,
         &history_weights,
+        cancel,
     )?;
     let link_k: Vec<(f64, bool)> = mesh
         .k
@@ -1365,6 +1387,7 @@ fn run(
     p: &RunParams,
     stations: &[(usize, usize, f64)],
     histories: &[(usize, usize, f64)],
+    cancel: Option<&std::sync::atomic::AtomicBool>,
 ) -> Result<RunResult, TimeError> {
     let mut it = Integrator::new(mesh, p.dt, p.steps);
     let n = mesh.s.len();
@@ -1400,6 +1423,9 @@ fn run(
         period += 1;
         if !it.u.iter().chain(&it.v).all(|x| x.is_finite()) {
             return Err(TimeError::NonFinite { period });
+        }
+        if cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
+            return Err(TimeError::Cancelled { period });
         }
         if track {
             if period > RAMP_PERIODS + 1 {
@@ -1780,7 +1806,10 @@ mod tests {
             max_periods,
             tolerance: 1e-6,
         };
-        (run(&mesh, &params, &[(1, 1, 0.0)], &[]).unwrap(), x_st)
+        (
+            run(&mesh, &params, &[(1, 1, 0.0)], &[], None).unwrap(),
+            x_st,
+        )
     }
 
     /// The single-degree-of-freedom oscillator with pure Coulomb friction against Den
@@ -2204,6 +2233,17 @@ mod tests {
         let v = TimeOptions::default().validate(&case);
         assert_eq!(v[0].pointer, "/time/element_length", "{v:?}");
         assert!(v[0].message.contains("λ/20"), "{}", v[0].message);
+    }
+
+    /// A cancel flag already set stops the integration after its first period.
+    #[test]
+    fn a_cancelled_solve_stops_after_one_period() {
+        let case = baseline().validate().unwrap();
+        let flag = std::sync::atomic::AtomicBool::new(true);
+        assert_eq!(
+            solve_with(&case, &TimeOptions::default(), Some(&flag)).unwrap_err(),
+            TimeError::Cancelled { period: 1 }
+        );
     }
 
     #[test]

@@ -94,14 +94,18 @@ async fn time_domain(
     let app2 = app.clone();
     cached(&app, "/v1/response", repr, raw, || async move {
         let (valid, opts, tp) = app2
-            .compute("response_time_domain", move |_| {
-                let tp = response::solve_time_domain(&valid, &opts, compare);
+            .compute("response_time_domain", move |cancel| {
+                let tp = response::solve_time_domain_with(&valid, &opts, compare, Some(cancel));
                 (valid, opts, tp)
             })
             .await?;
         let tp = tp.map_err(|e| match e {
             TimeProfileError::Time(TimeError::InvalidOptions(v)) => {
                 ApiError::invalid(convert::time_violations(v))
+            }
+            // The client went away (or the request timed out): never remembered.
+            TimeProfileError::Time(TimeError::Cancelled { .. }) => {
+                ApiError::Overloaded("the time-domain solve was cancelled".into(), 1)
             }
             other => ApiError::Unsolvable(other.to_string()),
         })?;
