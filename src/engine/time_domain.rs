@@ -273,6 +273,11 @@ pub enum TimeError {
         /// Period in which it happened.
         period: usize,
     },
+    /// The caller's cancel flag turned true (checked once per period).
+    Cancelled {
+        /// Periods integrated when it stopped.
+        period: usize,
+    },
 }
 
 impl std::fmt::Display for TimeError {
@@ -293,6 +298,12 @@ impl std::fmt::Display for TimeError {
                 f,
                 "the time integration produced a non-finite value in period {period}"
             ),
+            TimeError::Cancelled { period } => {
+                write!(
+                    f,
+                    "the time integration was cancelled after {period} periods"
+                )
+            }
         }
     }
 }
@@ -315,6 +326,11 @@ pub struct TimeStation {
     pub half_peak_to_peak: f64,
     /// Mean displacement over the last period, m (static offsets locked in by friction).
     pub mean: f64,
+    /// Largest |velocity| over the last period, m/s (velocities at the half steps of
+    /// the central-difference scheme).
+    pub peak_velocity: f64,
+    /// First-harmonic axial force phasor, N, tension + (see [`TimeSolution::probe_force`]).
+    pub n: C,
 }
 
 /// Displacement over the last period at one requested station.
@@ -377,6 +393,14 @@ pub struct TimeSolution {
     pub node_s: Vec<f64>,
     /// First-harmonic phasor at every node, m.
     pub node_u: Vec<C>,
+    /// Stiffness of every link (nodes i, i+1), N/m, and whether it carries the string's
+    /// tension as `k (u_{i+1} − u_i)` (bars and passive point springs; not the tool).
+    link_k: Vec<(f64, bool)>,
+    /// Bar mass (kg) and viscous damping (N·s/m) of every link.
+    link_inertia: Vec<(f64, f64)>,
+    /// End conditions (bit, top) as (stiffness N/m, mass kg) of the support; None when
+    /// fixed. A free end is (0, 0).
+    ends: [Option<(f64, f64)>; 2],
 }
 
 impl TimeSolution {
@@ -385,6 +409,62 @@ impl TimeSolution {
     pub fn probe(&self, s: f64, above: bool) -> C {
         let (i, j, w) = locate(&self.node_s, &self.point_links(), s, above);
         self.node_u[i] * (1.0 - w) + self.node_u[j] * w
+    }
+
+    /// First-harmonic axial force phasor at `s`, N, tension +: `k (U_j − U_i)` of the
+    /// link holding `s`; at a node, the mean over its tension-carrying links (the bars on
+    /// either side; a point spring's own force at its place); at the bit and the top, the
+    /// end condition's force (`(k_b − ω² M_b) U` at the bit, `−(k_t − ω² M_t) U` at the
+    /// top, 0 at a free end), except at a fixed end (the adjacent element's force).
+    /// Each link's force is carried from its middle to the node through the half
+    /// element's inertia and damping (see `link_force`), and interpolated linearly inside
+    /// an element.
+    pub fn probe_force(&self, s: f64, above: bool) -> C {
+        let (i, j, w) = locate(&self.node_s, &self.point_links(), s, above);
+        let last = self.node_s.len() - 1;
+        if i == j && (i == 0 || i == last) {
+            let (side, sign) = if i == 0 { (0, 1.0) } else { (1, -1.0) };
+            if let Some((k, m)) = self.ends[side] {
+                return self.node_u[i] * (sign * (k - self.omega * self.omega * m));
+            }
+        }
+        if i != j {
+            return match (self.link_force(i, i), self.link_force(i, j)) {
+                (Some(a), Some(b)) => a * (1.0 - w) + b * w,
+                _ => C::new(0.0, 0.0),
+            };
+        }
+        let near: Vec<C> = [
+            i.checked_sub(1).map(|l| (l, i)),
+            (i < self.link_k.len()).then_some((i, i)),
+        ]
+        .into_iter()
+        .flatten()
+        .filter_map(|(l, node)| self.link_force(l, node))
+        .collect();
+        if near.is_empty() {
+            C::new(0.0, 0.0)
+        } else {
+            near.iter().sum::<C>() / near.len() as f64
+        }
+    }
+
+    /// The force of link `l` carried to its end node `node`: the element force
+    /// `k (U_{l+1} − U_l)` (its value at the element's middle) corrected by the inertia
+    /// and viscous damping of the half element between (`N' = m ü + c u̇`; the friction's
+    /// share, μ q_N h/2 at most, is left out). None when the link does not carry the
+    /// string's tension (the tool).
+    fn link_force(&self, l: usize, node: usize) -> Option<C> {
+        let (k, carries) = self.link_k[l];
+        if !carries {
+            return None;
+        }
+        let t = (self.node_u[l + 1] - self.node_u[l]) * k;
+        let (m, c) = self.link_inertia[l];
+        let w = self.omega;
+        // ½ ∫ (m ü + c u̇) over the half element, phasor: ½ (−ω² m + iω c) U_node.
+        let half = self.node_u[node] * C::new(-w * w * m, w * c) * 0.5;
+        Some(if node == l { t - half } else { t + half })
     }
 
     /// Indices of the zero-length links (pairs of coincident nodes).
@@ -452,6 +532,16 @@ pub fn compare(case: &Case, wave: &WaveSolution, td: &TimeSolution) -> Vec<Stati
 /// Solve `case` in the time domain with true Coulomb friction until the periodic steady
 /// state (see the module documentation).
 pub fn solve(case: &Case, opts: &TimeOptions) -> Result<TimeSolution, TimeError> {
+    solve_with(case, opts, None)
+}
+
+/// [`solve`], stopping with [`TimeError::Cancelled`] at the end of a period once
+/// `cancel` turns true (the client went away).
+pub fn solve_with(
+    case: &Case,
+    opts: &TimeOptions,
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<TimeSolution, TimeError> {
     let violations = opts.validate(case);
     if !violations.is_empty() {
         return Err(TimeError::InvalidOptions(violations));
@@ -486,8 +576,41 @@ pub fn solve(case: &Case, opts: &TimeOptions) -> Result<TimeSolution, TimeError>
         },
         &station_weights,
         &history_weights,
+        cancel,
     )?;
-    let stations = stations_at
+    let link_k: Vec<(f64, bool)> = mesh
+        .k
+        .iter()
+        .enumerate()
+        .map(|(l, &k)| {
+            let tool = matches!(mesh.jump, Some((a, _)) if a == l)
+                || matches!(mesh.spring, Some((a, _)) if a == l);
+            (k, k > 0.0 && !tool)
+        })
+        .collect();
+    let mut sol = TimeSolution {
+        omega,
+        delta,
+        dt,
+        steps_per_period: steps,
+        elements: mesh.bars,
+        periods: run.periods,
+        converged: run.converged,
+        change: run.change,
+        stations: Vec::new(),
+        histories: Vec::new(),
+        energy: run.energy,
+        node_s: mesh.s.clone(),
+        node_u: run.node_u,
+        link_k,
+        link_inertia: mesh.link_inertia.clone(),
+        ends: [case.bit, case.top].map(|e| match e {
+            End::Free => Some((0.0, 0.0)),
+            End::Fixed => None,
+            End::MassSpring { stiffness, mass } => Some((stiffness, mass)),
+        }),
+    };
+    sol.stations = stations_at
         .iter()
         .zip(&run.stations)
         .map(|(&(s, side, comp), r)| TimeStation {
@@ -497,9 +620,11 @@ pub fn solve(case: &Case, opts: &TimeOptions) -> Result<TimeSolution, TimeError>
             u: r.u,
             half_peak_to_peak: r.half_peak_to_peak,
             mean: r.mean,
+            peak_velocity: r.peak_velocity,
+            n: sol.probe_force(s, side == Some(Side::Above)),
         })
         .collect();
-    let histories = opts
+    sol.histories = opts
         .history_at
         .iter()
         .zip(run.histories)
@@ -512,21 +637,7 @@ pub fn solve(case: &Case, opts: &TimeOptions) -> Result<TimeSolution, TimeError>
             u,
         })
         .collect();
-    Ok(TimeSolution {
-        omega,
-        delta,
-        dt,
-        steps_per_period: steps,
-        elements: mesh.bars,
-        periods: run.periods,
-        converged: run.converged,
-        change: run.change,
-        stations,
-        histories,
-        energy: run.energy,
-        node_s: mesh.s.clone(),
-        node_u: run.node_u,
-    })
+    Ok(sol)
 }
 
 /// Shortest wavelength at the excitation frequency over the components, m.
@@ -557,6 +668,9 @@ struct Mesh {
     k: Vec<f64>,
     /// Bar elements.
     bars: usize,
+    /// Mass (kg) and viscous damping (N·s/m) of the bars in link i (0 for point links),
+    /// for the axial force next to a node.
+    link_inertia: Vec<(f64, f64)>,
     /// The force-mode tool: link index and F_p, N.
     spring: Option<(usize, f64)>,
     /// The displacement-mode tool: link index a (nodes a, a+1) and δ, m.
@@ -628,6 +742,7 @@ impl Mesh {
             damp: vec![0.0; n],
             fric: vec![0.0; n],
             k: vec![0.0; n - 1],
+            link_inertia: vec![(0.0, 0.0); n - 1],
             bars: 0,
             spring: None,
             jump: None,
@@ -655,6 +770,8 @@ impl Mesh {
                             unreachable!("merged spans hold bars only")
                         };
                         compliance += bar.h / bar.ea;
+                        mesh.link_inertia[w].0 += bar.m * bar.h;
+                        mesh.link_inertia[w].1 += visc * bar.h;
                         let mid = chain.nodes[li].s + 0.5 * bar.h;
                         let wb = if span > 0.0 {
                             ((mid - sa) / span).clamp(0.0, 1.0)
@@ -802,6 +919,7 @@ struct StationResult {
     u: C,
     half_peak_to_peak: f64,
     mean: f64,
+    peak_velocity: f64,
 }
 
 /// What a run returns.
@@ -1269,6 +1387,7 @@ fn run(
     p: &RunParams,
     stations: &[(usize, usize, f64)],
     histories: &[(usize, usize, f64)],
+    cancel: Option<&std::sync::atomic::AtomicBool>,
 ) -> Result<RunResult, TimeError> {
     let mut it = Integrator::new(mesh, p.dt, p.steps);
     let n = mesh.s.len();
@@ -1305,6 +1424,9 @@ fn run(
         if !it.u.iter().chain(&it.v).all(|x| x.is_finite()) {
             return Err(TimeError::NonFinite { period });
         }
+        if cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
+            return Err(TimeError::Cancelled { period });
+        }
         if track {
             if period > RAMP_PERIODS + 1 {
                 let dh = harm
@@ -1338,6 +1460,7 @@ fn run(
     let ns = stations.len();
     let mut lo = vec![f64::INFINITY; ns];
     let mut hi = vec![f64::NEG_INFINITY; ns];
+    let mut vmax = vec![0.0f64; ns];
     let mut hist: Vec<Vec<f64>> = vec![Vec::with_capacity(SAMPLES_PER_PERIOD); histories.len()];
     let interp = |u: &[f64], &(i, j, w): &(usize, usize, f64)| u[i] * (1.0 - w) + u[j] * w;
     for j in 0..p.steps {
@@ -1357,6 +1480,9 @@ fn run(
             }
         }
         it.step(k, Some(&mut energy));
+        for (q, st) in stations.iter().enumerate() {
+            vmax[q] = vmax[q].max(interp(&it.v, st).abs());
+        }
         k += 1;
     }
     period += 1;
@@ -1370,6 +1496,7 @@ fn run(
             u: node_u[i] * (1.0 - w) + node_u[j] * w,
             half_peak_to_peak: 0.5 * (hi[q] - lo[q]),
             mean: node_mean[i] * (1.0 - w) + node_mean[j] * w,
+            peak_velocity: vmax[q],
         })
         .collect();
     let dissipated = energy.friction + energy.viscous;
@@ -1380,9 +1507,9 @@ fn run(
         0.0
     };
     let finite = node_u.iter().all(|z| z.is_finite())
-        && station_results
-            .iter()
-            .all(|r| r.half_peak_to_peak.is_finite() && r.mean.is_finite())
+        && station_results.iter().all(|r| {
+            r.half_peak_to_peak.is_finite() && r.mean.is_finite() && r.peak_velocity.is_finite()
+        })
         && hist.iter().flatten().all(|x| x.is_finite())
         && energy.work.is_finite()
         && dissipated.is_finite();
@@ -1567,6 +1694,69 @@ mod tests {
         }
     }
 
+    /// The axial force and the peak velocity, linear case (μ = 0, viscous damping), bit
+    /// fixed, mass–spring and free (N = 0 there exactly): the element forces
+    /// `k (U_j − U_i)` agree with the wave model's `EA U'` within 1 % of the peak force
+    /// at every station, and the largest |v| over the period is ω|U| within 1 % of the
+    /// peak velocity (the motion is harmonic).
+    #[test]
+    fn linear_axial_force_and_peak_velocity_match_the_wave_model() {
+        for bit in [
+            end(EndType::Fixed, None, None),
+            end(EndType::MassSpring, Some(1e7), Some(200.0)),
+            None,
+        ] {
+            linear_force_check(bit);
+        }
+    }
+
+    fn linear_force_check(bit: Option<EndSpec>) {
+        let mut spec = uniform(500.0, 0.0);
+        let free = bit.is_none();
+        spec.bit = bit;
+        spec.well.viscous_damping = Some(300.0);
+        let case = spec.validate().unwrap();
+        let wave = wave_linear(&case);
+        let td = solve(&case, &TimeOptions::default()).unwrap();
+        assert!(td.converged);
+        let probe =
+            |st: &TimeStation| wave.probe(st.distance_from_bit, st.side == Some(Side::Above));
+        let n_peak = td
+            .stations
+            .iter()
+            .map(|st| probe(st).n.norm())
+            .fold(0.0, f64::max);
+        let v_peak = td
+            .stations
+            .iter()
+            .map(|st| td.omega * probe(st).u.norm())
+            .fold(0.0, f64::max);
+        for st in &td.stations {
+            let w = probe(st);
+            assert!(
+                (st.n - w.n).norm() < 0.01 * n_peak,
+                "N at {} m: {} vs {} (peak {n_peak:.3e} N)",
+                st.distance_from_bit,
+                st.n,
+                w.n
+            );
+            let v = td.omega * st.u.norm();
+            assert!(
+                (st.peak_velocity - v).abs() < 0.01 * v_peak,
+                "v at {} m: {} vs ω|U| {v}",
+                st.distance_from_bit,
+                st.peak_velocity
+            );
+        }
+        if free {
+            assert!(
+                td.stations[0].n.norm() <= 0.0,
+                "free bit: {}",
+                td.stations[0].n
+            );
+        }
+    }
+
     /// Den Hartog (1930), "Forced vibrations with combined viscous and Coulomb damping"
     /// (Phil. Mag. 9, 801), exact symmetric steady state without stops of
     /// `m ẍ + k x + F_f sgn ẋ = F_0 cos ωt`: with `r = ω/ω_n`,
@@ -1599,6 +1789,7 @@ mod tests {
             damp: vec![0.0, 0.0],
             fric: vec![0.0, ratio * f0],
             k: vec![k],
+            link_inertia: vec![(0.0, 0.0)],
             bars: 0,
             spring: Some((0, f0)),
             jump: None,
@@ -1615,7 +1806,10 @@ mod tests {
             max_periods,
             tolerance: 1e-6,
         };
-        (run(&mesh, &params, &[(1, 1, 0.0)], &[]).unwrap(), x_st)
+        (
+            run(&mesh, &params, &[(1, 1, 0.0)], &[], None).unwrap(),
+            x_st,
+        )
     }
 
     /// The single-degree-of-freedom oscillator with pure Coulomb friction against Den
@@ -2041,6 +2235,17 @@ mod tests {
         assert!(v[0].message.contains("λ/20"), "{}", v[0].message);
     }
 
+    /// A cancel flag already set stops the integration after its first period.
+    #[test]
+    fn a_cancelled_solve_stops_after_one_period() {
+        let case = baseline().validate().unwrap();
+        let flag = std::sync::atomic::AtomicBool::new(true);
+        assert_eq!(
+            solve_with(&case, &TimeOptions::default(), Some(&flag)).unwrap_err(),
+            TimeError::Cancelled { period: 1 }
+        );
+    }
+
     #[test]
     fn an_undamped_string_is_refused() {
         let case = uniform(500.0, 0.0).validate().unwrap();
@@ -2078,15 +2283,14 @@ mod tests {
             spec.well.friction_factor = mu;
             run(format!("baseline 4 km 19 Hz μ {mu}"), spec);
         }
-        for top in [1260.14, 7260.14] {
+        // The bench's cases (`cargo bench --bench engine -- time_domain`): the string
+        // exactly 1, 2, 4, 8 km (the top pipe set; 766.96 m below it), then 10, 19, 30 Hz.
+        for km in [1.0, 2.0, 4.0, 8.0] {
             let mut spec = baseline();
-            spec.string[9].length = top;
-            run(
-                format!("baseline {:.0} km 19 Hz μ 0.2", (top + 740.0) / 1000.0),
-                spec,
-            );
+            spec.string[9].length = km * 1000.0 - 766.96;
+            run(format!("{km} km 19 Hz μ 0.2"), spec);
         }
-        for f in [10.0, 30.0] {
+        for f in [10.0, 19.0, 30.0] {
             let mut spec = baseline();
             spec.aot = AotSpec {
                 frequency: f,

@@ -21,7 +21,7 @@ use std::fmt::Write as _;
 
 use crate::engine::case::Case;
 use crate::engine::placement::{Placement, RankBy};
-use crate::engine::response::{Profile, Side};
+use crate::engine::response::{Profile, Side, TimeProfile};
 use crate::engine::sweep::Sweep;
 use crate::engine::units::{Quantity, UnitSystem};
 
@@ -104,6 +104,52 @@ fn component_name(case: &Case, index: Option<usize>) -> String {
 /// (field units; SI uses m, m, m, m/s, m/s2, N). `component` is the component's name
 /// (`paper bar` for the paper model's abstract bar), `side` is `below`, `above` or empty.
 pub fn profile_csv(case: &Case, profile: &Profile, units: UnitSystem) -> String {
+    let (header, rows) = profile_table(case, profile, units);
+    csv_table(&header, &rows)
+}
+
+/// A time-domain profile as CSV: the columns of [`profile_csv`] (first harmonic), then
+/// `peak_displacement [in]` (half peak-to-peak), `mean_displacement [in]`,
+/// `peak_velocity [ft/s]`, and with the comparison `wave_displacement [in]` and
+/// `difference [in]` (time domain − wave) (field units; SI m, m/s).
+pub fn time_profile_csv(case: &Case, tp: &TimeProfile, units: UnitSystem) -> String {
+    use Quantity::*;
+    let (mut header, mut rows) = profile_table(case, &tp.profile, units);
+    header.push(format!(
+        "peak_displacement [{}]",
+        Displacement.symbol(units)
+    ));
+    header.push(format!(
+        "mean_displacement [{}]",
+        Displacement.symbol(units)
+    ));
+    header.push(format!("peak_velocity [{}]", Velocity.symbol(units)));
+    if tp.comparison.is_some() {
+        header.push(format!(
+            "wave_displacement [{}]",
+            Displacement.symbol(units)
+        ));
+        header.push(format!("difference [{}]", Displacement.symbol(units)));
+    }
+    for (i, (row, st)) in rows.iter_mut().zip(&tp.td.stations).enumerate() {
+        row.push(csv_num(units.from_si(Displacement, st.half_peak_to_peak)));
+        row.push(csv_num(units.from_si(Displacement, st.mean)));
+        row.push(csv_num(units.from_si(Velocity, st.peak_velocity)));
+        if let Some(c) = &tp.comparison {
+            let d = &c.stations[i];
+            row.push(csv_num(units.from_si(Displacement, d.wave)));
+            row.push(csv_num(units.from_si(Displacement, d.difference)));
+        }
+    }
+    csv_table(&header, &rows)
+}
+
+/// Header and rows of [`profile_csv`].
+fn profile_table(
+    case: &Case,
+    profile: &Profile,
+    units: UnitSystem,
+) -> (Vec<String>, Vec<Vec<String>>) {
     use Quantity::*;
     let header = vec![
         format!("distance_from_bit [{}]", Length.symbol(units)),
@@ -136,7 +182,7 @@ pub fn profile_csv(case: &Case, profile: &Profile, units: UnitSystem) -> String 
             ]
         })
         .collect();
-    csv_table(&header, &rows)
+    (header, rows)
 }
 
 /// The sweep as CSV, one row per solved frequency, in `units`:
@@ -355,6 +401,43 @@ fn chart_pressure(units: UnitSystem) -> (fn(f64) -> f64, &'static str) {
 /// names, and their acceleration limits are dashed horizontal lines in the lower panel.
 /// Stations sharing a distance (the two sides of a jump) draw the jump vertically.
 pub fn profile_svg(case: &Case, profile: &Profile, units: UnitSystem) -> String {
+    line_chart(&profile_chart(case, profile, units))
+}
+
+/// A time-domain profile as an SVG chart: [`profile_svg`] of the first harmonic, titled
+/// as the time domain; in comparison mode the wave model's amplitude is a dashed second
+/// line in the displacement panel, with a legend.
+pub fn time_profile_svg(case: &Case, tp: &TimeProfile, units: UnitSystem) -> String {
+    let (disp, _) = chart_displacement(units);
+    let mut chart = profile_chart(case, &tp.profile, units);
+    chart.title =
+        chart
+            .title
+            .replacen("Axial vibration profile", "Axial vibration, time domain", 1);
+    if let Some(c) = &tp.comparison {
+        let wave: Vec<(f64, f64)> = c
+            .stations
+            .iter()
+            .map(|d| {
+                (
+                    units.from_si(Quantity::Length, d.distance_from_bit),
+                    disp(d.wave),
+                )
+            })
+            .collect();
+        let panel = &mut chart.panels[0];
+        panel.series[0].name = "time domain (first harmonic)".into();
+        panel.series.push(Series {
+            name: "wave model".into(),
+            points: wave,
+            dashed: true,
+        });
+    }
+    line_chart(&chart)
+}
+
+/// The chart of [`profile_svg`].
+fn profile_chart(case: &Case, profile: &Profile, units: UnitSystem) -> Chart {
     let (disp, disp_unit) = chart_displacement(units);
     let len_unit = Quantity::Length.symbol(units);
     let x = |s: f64| units.from_si(Quantity::Length, s);
@@ -422,7 +505,7 @@ pub fn profile_svg(case: &Case, profile: &Profile, units: UnitSystem) -> String 
         fmt_sig(profile.excitation.frequency, 4),
         fmt_sig(disp(profile.excitation.displacement), 3)
     );
-    line_chart(&Chart {
+    Chart {
         title,
         x_label: format!("distance from the bit [{len_unit}]"),
         panels: vec![
@@ -447,7 +530,7 @@ pub fn profile_svg(case: &Case, profile: &Profile, units: UnitSystem) -> String 
         ],
         vlines: vec![(x(profile.excitation.position), "AOT".into())],
         bands,
-    })
+    }
 }
 
 /// The sweep as an SVG chart: displacement amplitude (mm in SI, in in field units)

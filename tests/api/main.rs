@@ -10,4 +10,5 @@ mod ops;
 mod placement;
 mod response;
 mod sweep_modes;
+mod time_domain;
 mod well;

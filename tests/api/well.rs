@@ -85,10 +85,18 @@ async fn the_default_normal_force_leaves_every_example_unchanged() {
                 let (n, n0) = (num(&s["axial_force"]), num(&w[4]));
                 assert!((n - n0).abs() <= 1e-5 * force_scale, "{name}: {s} vs {w}");
             }
-            assert_eq!(
-                body["natural_frequencies"], g["natural_frequencies"],
-                "{name}"
+            // Roots are refined to 1e-12 relative: agreement to 1e-10.
+            let (f, f0) = (
+                body["natural_frequencies"].as_array().unwrap(),
+                g["natural_frequencies"].as_array().unwrap(),
             );
+            assert_eq!(f.len(), f0.len(), "{name}");
+            for (a, b) in f.iter().zip(f0) {
+                assert!(
+                    (num(a) - num(b)).abs() <= 1e-10 * num(b).abs(),
+                    "{name}: {a} vs {b}"
+                );
+            }
             assert!(num(&body["solver"]["residual"]) < 1e-6, "{name}");
             assert_eq!(body["inputs"]["well"]["normal_force"], "inclination");
             assert_eq!(body["inputs"]["well"]["operation"], "sliding");

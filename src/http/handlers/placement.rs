@@ -63,7 +63,9 @@ pub fn prepare(req: &PlacementRequest) -> Result<(Case, Scan, Criteria), ApiErro
         },
         transfer: req.transfer.as_ref().map(|t| convert::slide(t, units, 0.0)),
     };
-    let case = parts.to_spec().validate().map_err(ApiError::invalid)?;
+    let misuse =
+        crate::http::convert::model_type_violations(req.model.as_ref(), false, "/v1/placement");
+    let case = crate::http::handlers::validate_with(parts.to_spec(), misuse)?;
     let mut violations = scan.validate(&case);
     violations.extend(criteria.validate(&case));
     if !violations.is_empty() {

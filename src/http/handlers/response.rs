@@ -4,11 +4,12 @@ use axum::extract::State;
 use axum::http::HeaderMap;
 use axum::response::Response;
 
-use crate::engine::case as ec;
-use crate::engine::response;
+use crate::engine::case::{self as ec, Case as ECase};
+use crate::engine::response::{self, TimeProfileError};
+use crate::engine::time_domain::{TimeError, TimeOptions};
 use crate::engine::well::transfer::Slide;
 use crate::http::convert::{self, CaseParts};
-use crate::http::dto::{Case, Problem, ResponseBody};
+use crate::http::dto::{Case, Problem, ResponseBody, Units};
 use crate::http::error::{ApiBody, ApiError};
 use crate::http::handlers::{body, cached};
 use crate::http::negotiate::{Repr, negotiate};
@@ -30,9 +31,20 @@ pub fn prepare(case: &Case) -> Result<(ec::Case, Option<Slide>), ApiError> {
         Ok(_) => Vec::new(),
         Err(v) => v.clone(),
     };
+    violations.extend(convert::model_type_violations(
+        case.model.as_ref(),
+        true,
+        "/v1/response",
+    ));
     if let Some(s) = &slide {
         violations.extend(convert::slide_violations(s));
-        if let Ok(c) = &valid
+        let time_domain = convert::time_options(case.model.as_ref(), units).is_some();
+        if time_domain {
+            violations.push(ec::Violation {
+                pointer: "/transfer".into(),
+                message: "the weight transfer is computed from the wave model's amplitudes; use model type \"wave\"".into(),
+            });
+        } else if let Ok(c) = &valid
             && matches!(c.model, ec::Model::Paper(_))
         {
             violations.push(ec::Violation {
@@ -55,6 +67,14 @@ pub fn prepare(case: &Case) -> Result<(ec::Case, Option<Slide>), ApiError> {
 /// and normal force, and `well` the hook load and drag. With `transfer` the reply's
 /// `weight_transfer` gives the weight on bit a slack-off delivers with and without the
 /// tool's vibration.
+///
+/// `"model": {"type": "time_domain"}` integrates the string in time with true Coulomb
+/// friction until the periodic steady state: the stations carry the first harmonic (as
+/// the wave model's) plus `peak_displacement`, `mean_displacement` and `peak_velocity`;
+/// `solver` reports periods, the steady-state change, the time step and the energy
+/// balance; `history_at` adds `histories`; `compare: true` adds `comparison` (the wave
+/// model per station). Not reaching the steady state within `max_periods` is a 200 with
+/// a warning.
 ///
 /// `Accept: text/csv` gives the station table, `Accept: image/svg+xml` a plot.
 #[utoipa::path(post, path = "/v1/response", tag = "analysis",
@@ -79,6 +99,13 @@ pub async fn post_response(
     let parts = CaseParts::from(&case);
     let units = parts.units;
     let (valid, slide) = prepare(&case)?;
+    if let Some((opts, compare)) = convert::time_options(case.model.as_ref(), units) {
+        let v = opts.validate(&valid);
+        if !v.is_empty() {
+            return Err(ApiError::invalid(convert::time_violations(v)));
+        }
+        return time_domain(app, repr, req.raw, valid, opts, compare, units).await;
+    }
     let transfer_in = case.transfer.clone();
     let app2 = app.clone();
     cached(&app, "/v1/response", repr, req.raw, || async move {
@@ -108,6 +135,51 @@ pub async fn post_response(
             },
             || render::profile_csv(&valid, &profile, sys),
             || render::profile_svg(&valid, &profile, sys),
+        ))
+    })
+    .await
+}
+
+/// The time-domain branch of `POST /v1/response`: solved on the blocking pool, replies
+/// cached like the wave model's.
+async fn time_domain(
+    app: App,
+    repr: Repr,
+    raw: axum::body::Bytes,
+    valid: ECase,
+    opts: TimeOptions,
+    compare: bool,
+    units: Units,
+) -> Result<Response, ApiError> {
+    let app2 = app.clone();
+    cached(&app, "/v1/response", repr, raw, || async move {
+        let (valid, opts, tp) = app2
+            .compute("response_time_domain", move |cancel| {
+                let tp = response::solve_time_domain_with(&valid, &opts, compare, Some(cancel));
+                (valid, opts, tp)
+            })
+            .await?;
+        let tp = tp.map_err(|e| match e {
+            TimeProfileError::Time(TimeError::InvalidOptions(v)) => {
+                ApiError::invalid(convert::time_violations(v))
+            }
+            // The client went away (or the request timed out): never remembered.
+            TimeProfileError::Time(TimeError::Cancelled { .. }) => {
+                ApiError::Overloaded("the time-domain solve was cancelled".into(), 1)
+            }
+            other => ApiError::Unsolvable(other.to_string()),
+        })?;
+        let sys = units.system();
+        Ok(body(
+            repr,
+            || {
+                serde_json::to_vec(&convert::time_response_body(
+                    &valid, &tp, &opts, compare, units,
+                ))
+                .unwrap_or_default()
+            },
+            || render::time_profile_csv(&valid, &tp, sys),
+            || render::time_profile_svg(&valid, &tp, sys),
         ))
     })
     .await
