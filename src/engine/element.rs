@@ -231,9 +231,9 @@ fn sin_cos(z: C) -> (C, C) {
 fn ratios(kappa: C, t: f64, h: f64) -> (C, C) {
     let zh = kappa * h;
     if zh.im < DIRECT_LIMIT {
-        let s = zh.sin();
-        let zt = kappa * t;
-        (zt.sin() / s, zt.cos() / s)
+        let inv = sin_cos(zh).0.inv();
+        let (st, ct) = sin_cos(kappa * t);
+        (st * inv, ct * inv)
     } else {
         let decay = (C::i() * kappa * (h - t)).exp(); // |·| = e^{-Im κ (h−t)} ≤ 1
         let den = (C::i() * 2.0 * zh).exp() - 1.0;
