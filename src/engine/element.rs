@@ -254,29 +254,35 @@ pub fn undamped_entries(ea: f64, m: f64, omega: f64, h: f64) -> (f64, f64, usize
 
 /// [`undamped_entries`] and `sin kh` (whose zeros are the element's poles).
 pub fn undamped_entries_sin(ea: f64, m: f64, omega: f64, h: f64) -> (f64, f64, usize, f64) {
-    let k = omega * (m / ea).sqrt();
-    let z = k * h;
+    undamped_entries_at(ea / h, omega * (m / ea).sqrt() * h)
+}
+
+/// [`undamped_entries_sin`] from the element's static stiffness `EA/h` and `z = kh`
+/// (callers that sweep ω keep `h √(m/EA)` and multiply).
+pub fn undamped_entries_at(stiff: f64, z: f64) -> (f64, f64, usize, f64) {
     if z < 1e-8 {
-        // Static limit, with the consistent-mass correction.
-        let k11 = ea / h - m * omega * omega * h / 3.0;
-        let k12 = -ea / h - m * omega * omega * h / 6.0;
+        // Static limit, with the consistent-mass correction (m ω² h = (EA/h) z²).
+        let k11 = stiff * (1.0 - z * z / 3.0);
+        let k12 = -stiff * (1.0 + z * z / 6.0);
         return (k11, k12, 0, z);
     }
     let (s, c) = z.sin_cos();
     // J₀ from the same rounding as the entries: sin z > 0 on (2kπ, (2k+1)π). Near a
     // pole, floor(z/π) and the sign of sin z can disagree by one ulp; trusting the sign
     // keeps J(ω) = J₀ + s{K} monotone there.
-    let mut j0 = (z / std::f64::consts::PI).floor() as usize;
+    let turns = z * std::f64::consts::FRAC_1_PI;
+    let mut j0 = turns.floor() as usize;
     let expect_positive = j0.is_multiple_of(2);
     if (s > 0.0) != expect_positive {
-        let frac = z / std::f64::consts::PI - j0 as f64;
+        let frac = turns - j0 as f64;
         if frac < 0.5 {
             j0 = j0.saturating_sub(1);
         } else {
             j0 += 1;
         }
     }
-    (ea * k * c / s, -ea * k / s, j0, s)
+    let zs = stiff * z / s;
+    (zs * c, -zs, j0, s)
 }
 
 #[cfg(test)]

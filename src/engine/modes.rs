@@ -8,7 +8,7 @@
 
 use super::case::{Case, End, Excitation};
 use super::chain::{Chain, Link, ToolAs};
-use super::element::undamped_entries_sin;
+use super::element::undamped_entries_at;
 use super::tridiag::inertia;
 use num_complex::Complex64 as C;
 
@@ -94,6 +94,8 @@ pub struct ModeCounter {
     top: End,
     /// `h √(m/EA)` of each bar link (kh = ω × this), 0 for springs.
     transit: Vec<f64>,
+    /// `EA/h` of each bar link, 0 for springs.
+    stiffness: Vec<f64>,
     /// The last few evaluations: bracket ends are asked for their count, then their
     /// determinant, then again by Brent's method; each costs a sine per element.
     memo: std::cell::RefCell<Memo>,
@@ -119,11 +121,20 @@ impl ModeCounter {
                 _ => 0.0,
             })
             .collect();
+        let stiffness = chain
+            .links
+            .iter()
+            .map(|l| match l {
+                Link::Bar(b) => b.ea / b.h,
+                _ => 0.0,
+            })
+            .collect();
         ModeCounter {
             chain,
             bit: case.bit,
             top: case.top,
             transit,
+            stiffness,
             memo: std::cell::RefCell::new(Memo {
                 entries: [(f64::NAN, (0, 0.0, 0.0)); 6],
                 next: 0,
@@ -186,8 +197,9 @@ impl ModeCounter {
         let (mut sin_sign, mut sin_log, mut sin_product) = (1.0f64, 0.0f64, 1.0f64);
         for (i, link) in self.chain.links.iter().enumerate() {
             let (k11, k12) = match *link {
-                Link::Bar(b) => {
-                    let (k11, k12, j, sin) = undamped_entries_sin(b.ea, b.m, omega, b.h);
+                Link::Bar(_) => {
+                    let (k11, k12, j, sin) =
+                        undamped_entries_at(self.stiffness[i], omega * self.transit[i]);
                     j0 += j;
                     if sin < 0.0 {
                         sin_sign = -sin_sign;

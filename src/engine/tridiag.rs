@@ -23,27 +23,34 @@ pub fn solve_complex_with(
     if n == 0 {
         return true;
     }
-    // du2 holds the second super-diagonal created by row swaps; only entries written
-    // by a swap are read.
-    du2.clear();
+    // du2 holds the second super-diagonal created by row swaps (zero where none was);
+    // d ends holding the reciprocals of the pivots, so each row costs one reciprocal,
+    // not two complex divisions.
     du2.resize(n, C::new(0.0, 0.0));
+    let zero = C::new(0.0, 0.0);
     for i in 0..n - 1 {
         if d[i].l1_norm() >= dl[i].l1_norm() {
-            if d[i] == C::new(0.0, 0.0) {
+            if d[i] == zero {
                 return false;
             }
-            let f = dl[i] / d[i];
+            let inv = d[i].inv();
+            let f = dl[i] * inv;
+            d[i] = inv;
             d[i + 1] -= f * du[i];
             b[i + 1] -= f * b[i];
-            dl[i] = C::new(0.0, 0.0);
+            dl[i] = zero;
+            du2[i] = zero;
         } else {
-            let f = d[i] / dl[i];
-            d[i] = dl[i];
+            let inv = dl[i].inv();
+            let f = d[i] * inv;
+            d[i] = inv;
             let t = d[i + 1];
             d[i + 1] = du[i] - f * t;
             if i + 1 < n - 1 {
                 du2[i] = du[i + 1];
                 du[i + 1] = -f * du2[i];
+            } else {
+                du2[i] = zero;
             }
             du[i] = t;
             let bt = b[i];
@@ -51,15 +58,15 @@ pub fn solve_complex_with(
             b[i + 1] = bt - f * b[i + 1];
         }
     }
-    if d[n - 1] == C::new(0.0, 0.0) {
+    if d[n - 1] == zero {
         return false;
     }
-    b[n - 1] /= d[n - 1];
+    b[n - 1] *= d[n - 1].inv();
     if n > 1 {
-        b[n - 2] = (b[n - 2] - du[n - 2] * b[n - 1]) / d[n - 2];
+        b[n - 2] = (b[n - 2] - du[n - 2] * b[n - 1]) * d[n - 2];
     }
     for i in (0..n.saturating_sub(2)).rev() {
-        b[i] = (b[i] - du[i] * b[i + 1] - du2[i] * b[i + 2]) / d[i];
+        b[i] = (b[i] - du[i] * b[i + 1] - du2[i] * b[i + 2]) * d[i];
     }
     b.iter().all(|x| x.is_finite())
 }
