@@ -775,8 +775,18 @@ pub struct ModesBody {
 }
 
 /// Pressure drop against frequency.
+///
+/// Read through [`PressureLawWire`] (a plain struct) rather than as an internally
+/// tagged enum: serde buffers a tagged enum's content, which loses the path of an error
+/// inside it, so `/sweep/pressure_law/points/1/1` would be reported as
+/// `/sweep/pressure_law`.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(
+    tag = "type",
+    rename_all = "snake_case",
+    deny_unknown_fields,
+    try_from = "PressureLawWire"
+)]
 pub enum PressureLaw {
     /// The case's ΔP at every frequency.
     Constant,
@@ -794,6 +804,58 @@ pub enum PressureLaw {
         /// Points [f, ΔP], f increasing.
         points: Vec<[f64; 2]>,
     },
+}
+
+/// The wire form of [`PressureLaw`]: every field of every variant, checked against
+/// `type` after decoding.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureLawWire {
+    r#type: PressureLawType,
+    #[serde(default)]
+    reference_frequency: Option<f64>,
+    #[serde(default)]
+    reference_pressure_drop: Option<f64>,
+    #[serde(default)]
+    points: Option<Vec<[f64; 2]>>,
+}
+
+/// The `type` of a pressure law.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum PressureLawType {
+    Constant,
+    Quadratic,
+    Table,
+}
+
+impl TryFrom<PressureLawWire> for PressureLaw {
+    type Error = String;
+
+    fn try_from(w: PressureLawWire) -> Result<Self, String> {
+        let quadratic_fields =
+            w.reference_frequency.is_some() || w.reference_pressure_drop.is_some();
+        match w.r#type {
+            PressureLawType::Constant if quadratic_fields || w.points.is_some() => Err(
+                "type constant takes no other field (reference_frequency and reference_pressure_drop belong to quadratic, points to table)".into(),
+            ),
+            PressureLawType::Constant => Ok(PressureLaw::Constant),
+            PressureLawType::Quadratic if w.points.is_some() => {
+                Err("points belong to type table, not quadratic".into())
+            }
+            PressureLawType::Quadratic => Ok(PressureLaw::Quadratic {
+                reference_frequency: w.reference_frequency,
+                reference_pressure_drop: w.reference_pressure_drop,
+            }),
+            PressureLawType::Table if quadratic_fields => Err(
+                "reference_frequency and reference_pressure_drop belong to type quadratic, not table".into(),
+            ),
+            PressureLawType::Table => w
+                .points
+                .map(|points| PressureLaw::Table { points })
+                .ok_or_else(|| "type table needs points: [[f Hz, ΔP], ...]".into()),
+        }
+    }
 }
 
 /// The frequency grid.

@@ -14,6 +14,8 @@ pub enum Repr {
     Csv,
     /// `image/svg+xml`: a plot.
     Svg,
+    /// `application/xml`: a WITSML document (examples exported with `?format=witsml`).
+    Xml,
 }
 
 impl Repr {
@@ -22,6 +24,7 @@ impl Repr {
             Repr::Json => "application/json",
             Repr::Csv => "text/csv",
             Repr::Svg => "image/svg+xml",
+            Repr::Xml => "application/xml",
         }
     }
 }
@@ -84,6 +87,7 @@ pub fn text(repr: Repr, body: String) -> Response {
         Repr::Csv => "text/csv; charset=utf-8",
         Repr::Svg => "image/svg+xml",
         Repr::Json => "application/json",
+        Repr::Xml => "application/xml",
     };
     let mut res = body.into_response();
     res.headers_mut()
@@ -113,6 +117,12 @@ mod tests {
             Repr::Json
         );
         assert!(pick("application/xml").is_err());
+        let mut h = HeaderMap::new();
+        h.insert(
+            header::ACCEPT,
+            HeaderValue::from_static("text/xml, application/xml"),
+        );
+        assert_eq!(negotiate(&h, &[Repr::Xml]).unwrap(), Repr::Xml);
         assert!(pick("text/csv;q=0").is_err());
     }
 }

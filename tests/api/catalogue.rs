@@ -258,6 +258,10 @@ fn catalogue() -> Vec<Bad> {
         post("Accept csv with q=0", R, base(), 406, &[]).with_accept("text/csv;q=0"),
         post("Accept text/html on sweep", S, sweep(|_| {}), 406, &[]).with_accept("text/html"),
         post("Accept image/png on placement", P, placement(|_| {}), 406, &[]).with_accept("image/png"),
+        post("Accept text/csv on modes (JSON only)", M, modes(|_| {}), 406, &[]).with_accept("text/csv"),
+        bare("Accept text/csv on the example list", Method::GET, "/v1/examples", 406).with_accept("text/csv"),
+        bare("Accept application/xml on a JSON example", Method::GET, "/v1/examples/aot3-baseline", 406).with_accept("application/xml"),
+        bare("Accept application/json on a WITSML export", Method::GET, "/v1/examples/aot3-baseline?format=witsml", 406).with_accept("application/json"),
         // ---- wrong methods: 405 with Allow
         bare("GET /v1/response", Method::GET, R, 405),
         bare("PUT /v1/modes", Method::PUT, M, 405),
@@ -389,7 +393,13 @@ fn catalogue() -> Vec<Bad> {
         post("sweep: table frequencies decreasing", S, sweep(|c| c["sweep"]["pressure_law"] = json!({"type": "table", "points": [[5.0, 2e6], [30.0, 6e6], [25.0, 5e6]]})), 422, &["/sweep/pressure_law/points/2/0"]),
         // Inside an internally tagged enum serde buffers the value, so a decode error
         // there is named at the enum's object, not deeper.
-        post("sweep: table row of three", S, sweep(|c| c["sweep"]["pressure_law"] = json!({"type": "table", "points": [[5.0, 2e6, 1.0]]})), 422, &["/sweep/pressure_law"]),
+        post("sweep: table row of three", S, sweep(|c| c["sweep"]["pressure_law"] = json!({"type": "table", "points": [[5.0, 2e6, 1.0]]})), 422, &["/sweep/pressure_law/points/0"]),
+        post("sweep: table value not a number", S, sweep(|c| c["sweep"]["pressure_law"] = json!({"type": "table", "points": [[5.0, 2e6], [30.0, "6e6"]]})), 422, &["/sweep/pressure_law/points/1/1"]),
+        post("sweep: reference frequency a string", S, sweep(|c| c["sweep"]["pressure_law"]["reference_frequency"] = json!("19")), 422, &["/sweep/pressure_law/reference_frequency"]),
+        post("sweep: unknown field in the pressure law", S, sweep(|c| c["sweep"]["pressure_law"]["exponent"] = json!(2)), 422, &["/sweep/pressure_law/exponent"]),
+        post("sweep: pressure law without type", S, sweep(|c| c["sweep"]["pressure_law"] = json!({"reference_frequency": 19.0})), 422, &["/sweep/pressure_law/type"]),
+        post("sweep: table without points", S, sweep(|c| c["sweep"]["pressure_law"] = json!({"type": "table"})), 422, &["/sweep/pressure_law"]),
+        post("sweep: points on a quadratic law", S, sweep(|c| c["sweep"]["pressure_law"]["points"] = json!([[5.0, 2e6], [30.0, 6e6]])), 422, &["/sweep/pressure_law"]),
         post("sweep: negative reference frequency", S, sweep(|c| c["sweep"]["pressure_law"]["reference_frequency"] = json!(-1.0)), 422, &["/sweep/pressure_law/reference_frequency"]),
         // ---- placement
         post("placement: no scan", P, case(|_| {}), 422, &["/scan"]),

@@ -68,6 +68,41 @@ async fn healthz_stays_fast_while_heavy_requests_run() {
 }
 
 #[tokio::test]
+async fn a_client_over_its_rate_gets_429_with_retry_after_and_health_is_not_limited() {
+    let config = aosd::http::config::Config {
+        rate_limit: 1,
+        rate_burst: 3,
+        ..Default::default()
+    };
+    let app = spawn_with(config).await;
+    let mut statuses = Vec::new();
+    for _ in 0..8 {
+        let res = app.get("/v1/examples").await;
+        statuses.push(res.status().as_u16());
+        if res.status() == 429 {
+            let retry = res
+                .headers()
+                .get("retry-after")
+                .expect("Retry-After on 429");
+            assert!(retry.to_str().unwrap().parse::<u64>().unwrap() >= 1);
+            // problem() checks the problem+json media type and members.
+            let (s, body, pointers) = problem(res).await;
+            assert_eq!(s, 429);
+            assert!(pointers.is_empty());
+            assert!(body["detail"].as_str().unwrap().contains("retry after"));
+        }
+    }
+    // A burst of 3 at 1 request/s: the first three pass, the rest (sent within a second)
+    // are refused.
+    assert_eq!(&statuses[..3], &[200, 200, 200], "{statuses:?}");
+    assert!(statuses[3..].iter().all(|&s| s == 429), "{statuses:?}");
+    // Health and readiness are outside /v1 and never limited.
+    for _ in 0..10 {
+        assert_eq!(app.get("/healthz").await.status(), 200);
+    }
+}
+
+#[tokio::test]
 async fn bearer_token_guards_the_api_when_configured() {
     let config = aosd::http::config::Config {
         auth_token: Some("s3cret".into()),

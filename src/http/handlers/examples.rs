@@ -5,6 +5,7 @@ use axum::response::{IntoResponse, Response};
 
 use crate::http::dto::{ExampleInfo, ExampleList, ExampleQuery, Problem};
 use crate::http::error::ApiError;
+use crate::http::negotiate::{Repr, negotiate};
 
 /// One built-in case.
 pub struct Example {
@@ -60,9 +61,14 @@ pub const EXAMPLES: &[Example] = &[
 
 /// List the built-in cases.
 #[utoipa::path(get, path = "/v1/examples", tag = "examples",
-    responses((status = 200, description = "The built-in cases", body = ExampleList)))]
-pub async fn list_examples() -> axum::Json<ExampleList> {
-    axum::Json(ExampleList {
+    responses(
+        (status = 200, description = "The built-in cases", body = ExampleList),
+        (status = 406, description = "Unsupported Accept (JSON only)", body = Problem, content_type = "application/problem+json")))]
+pub async fn list_examples(
+    headers: axum::http::HeaderMap,
+) -> Result<axum::Json<ExampleList>, ApiError> {
+    negotiate(&headers, &[Repr::Json])?;
+    Ok(axum::Json(ExampleList {
         examples: EXAMPLES
             .iter()
             .map(|e| ExampleInfo {
@@ -71,7 +77,7 @@ pub async fn list_examples() -> axum::Json<ExampleList> {
                 description: e.description.into(),
             })
             .collect(),
-    })
+    }))
 }
 
 /// One built-in case, ready to POST to /v1/response.
@@ -80,10 +86,12 @@ pub async fn list_examples() -> axum::Json<ExampleList> {
     responses(
         (status = 200, description = "The case (JSON), or its string as a WITSML tubulars document with ?format=witsml",
             content((crate::http::dto::Case = "application/json"), (String = "application/xml"))),
+        (status = 406, description = "Accept excludes the format's media type", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Unknown format", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such example", body = Problem, content_type = "application/problem+json")))]
 pub async fn get_example(
     Path(name): Path<String>,
+    headers: axum::http::HeaderMap,
     axum::extract::Query(q): axum::extract::Query<ExampleQuery>,
 ) -> Result<Response, ApiError> {
     let e = EXAMPLES.iter().find(|e| e.name == name).ok_or_else(|| {
@@ -96,6 +104,11 @@ pub async fn get_example(
                 .join(", ")
         ))
     })?;
+    match q.format.as_deref() {
+        None | Some("json") => negotiate(&headers, &[Repr::Json]).map(|_| ())?,
+        Some("witsml") => negotiate(&headers, &[Repr::Xml]).map(|_| ())?,
+        Some(_) => {}
+    }
     match q.format.as_deref() {
         None | Some("json") => Ok((
             [(axum::http::header::CONTENT_TYPE, "application/json")],

@@ -61,6 +61,11 @@ pub fn body(
             content_type: "image/svg+xml",
             body: svg().into(),
         },
+        // No analysis endpoint offers XML.
+        Repr::Xml => Cached {
+            content_type: "application/json",
+            body: json().into(),
+        },
     }
 }
 

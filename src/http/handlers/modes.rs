@@ -9,6 +9,7 @@ use crate::engine::units::Quantity;
 use crate::http::convert::CaseParts;
 use crate::http::dto::{Mode, ModesBody, ModesRequest, Problem};
 use crate::http::error::{ApiError, ApiJson};
+use crate::http::negotiate::{Repr, negotiate};
 use crate::http::state::App;
 
 /// Highest `max_frequency` accepted, Hz.
@@ -26,6 +27,7 @@ pub const MAX_MODE_SHAPES: usize = 200;
     responses(
         (status = 200, description = "Natural frequencies", body = ModesBody),
         (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 406, description = "Unsupported Accept (JSON only)", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Invalid input (every bad field named)", body = Problem, content_type = "application/problem+json"),
@@ -33,8 +35,10 @@ pub const MAX_MODE_SHAPES: usize = 200;
     ))]
 pub async fn post_modes(
     State(app): State<App>,
+    headers: axum::http::HeaderMap,
     ApiJson(req): ApiJson<ModesRequest>,
 ) -> Result<axum::Json<ModesBody>, ApiError> {
+    negotiate(&headers, &[Repr::Json])?;
     let units = req.units.unwrap_or_default();
     let parts = CaseParts {
         units,
