@@ -183,6 +183,40 @@ async fn a_vertical_well_hangs_its_buoyed_weight() {
     }
 }
 
+/// A published worked example in field units ("How to calculate overpull on a drill
+/// pipe", J. Whitehouse): 10,000 ft of 25 lb/ft drill pipe in 20 ppg mud, steel at
+/// 65.5 ppg, buoyancy factor (65.5 − 20)/65.5 = 0.6947, hook load 250,000 × 0.6947 =
+/// 173,675 lb. The example rounds the factor to four digits; the exact factor gives
+/// 173,664 lb, 0.006 % lower.
+#[tokio::test]
+async fn the_published_vertical_hook_load_example_in_field_units() {
+    let app = spawn_app().await;
+    // 65.5 ppg in lb/ft³ (7.480519 gal/ft³).
+    let steel = 65.5 * 7.480_519;
+    let pipe = |name: &str, length: f64, kind: &str| {
+        json!({"name": name, "type": kind, "od": 5.0, "id": 4.276, "length": length,
+               "linear_mass": 25.0, "density": steel})
+    };
+    let case = json!({
+        "units": "field",
+        "string": [pipe("AOT", 5.0, "aot"), pipe("DP", 9995.0, "pipe")],
+        "aot": {"spring_rate": 35000.0, "pump_open_area": 15.5, "pressure_drop": 850.0, "frequency": 19.0},
+        "well": {"friction_factor": 0.25, "mud_density": 20.0, "inclination": 0.0,
+                 "viscous_damping": 2.0, "normal_force": "soft_string"}
+    });
+    let body = app.ok("/v1/response", &case).await;
+    let hook = num(&body["well"]["hook_load"]);
+    let exact = 250_000.0 * (65.5 - 20.0) / 65.5;
+    assert!(
+        (hook - exact).abs() <= 1e-6 * exact,
+        "hook load {hook} lbf vs {exact}"
+    );
+    assert!(
+        (hook - 173_675.0).abs() <= 1e-4 * 173_675.0,
+        "hook load {hook} lbf vs the published 173,675"
+    );
+}
+
 #[tokio::test]
 async fn a_horizontal_string_drags_mu_times_its_buoyed_weight() {
     let app = spawn_app().await;
