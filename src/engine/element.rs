@@ -15,8 +15,6 @@ const DIRECT_LIMIT: f64 = 5.0;
 /// Dynamic stiffness of one exact element.
 #[derive(Debug, Clone, Copy)]
 pub struct BarElement {
-    /// Wavenumber κ with Im κ ≥ 0, 1/m.
-    pub kappa: C,
     /// Axial rigidity EA, N.
     pub ea: f64,
     /// Length, m.
@@ -135,7 +133,6 @@ impl BarElement {
     /// Build from rigidity `ea`, linear mass `m`, damping per length `c`, ω and length h.
     pub fn new(ea: f64, m: f64, c: f64, omega: f64, h: f64) -> Self {
         let k2 = C::new(m * omega * omega, -omega * c) / ea;
-        let kappa = sqrt_upper(k2);
         let w = k2 * (h * h);
         let (k11, k12) = if w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
             // z cot z and z csc z are entire in w = z² inside |w| < π²: no trigonometry.
@@ -144,18 +141,18 @@ impl BarElement {
             let stiff = ea / h;
             (g * stiff, -s * stiff)
         } else {
+            let kappa = sqrt_upper(k2);
             let (cot, csc) = cot_csc(kappa * h);
             let s = kappa * ea;
             (s * cot, -s * csc)
         };
-        BarElement {
-            kappa,
-            ea,
-            h,
-            k11,
-            k12,
-            w,
-        }
+        BarElement { ea, h, k11, k12, w }
+    }
+
+    /// Wavenumber κ with Im κ ≥ 0, 1/m (from w = (κh)²; not stored: the assembly needs
+    /// only the entries).
+    pub fn kappa(&self) -> C {
+        sqrt_upper(self.w) / self.h
     }
 
     /// Derivatives `(∂k11/∂c, ∂k12/∂c)` of the entries with respect to the damping per
@@ -173,9 +170,10 @@ impl BarElement {
                 f * horner_derivative(&ZCSC[..n], self.w),
             );
         }
-        let z = self.kappa * self.h;
+        let kappa = self.kappa();
+        let z = kappa * self.h;
         let (cot, csc) = cot_csc(z);
-        let f = C::new(0.0, -omega) / (2.0 * self.kappa);
+        let f = C::new(0.0, -omega) / (2.0 * kappa);
         let d11 = cot - z * csc * csc;
         let d12 = csc * (z * cot - 1.0);
         (f * d11, f * d12)
@@ -185,10 +183,11 @@ impl BarElement {
     /// displacements `ua`, `ub`.
     pub fn interpolate(&self, ua: C, ub: C, t: f64) -> (C, C) {
         let t = t.clamp(0.0, self.h);
-        let (s_rest, c_rest) = ratios(self.kappa, self.h - t, self.h);
-        let (s_t, c_t) = ratios(self.kappa, t, self.h);
+        let kappa = self.kappa();
+        let (s_rest, c_rest) = ratios(kappa, self.h - t, self.h);
+        let (s_t, c_t) = ratios(kappa, t, self.h);
         let u = ua * s_rest + ub * s_t;
-        let n = self.kappa * self.ea * (-ua * c_rest + ub * c_t);
+        let n = kappa * self.ea * (-ua * c_rest + ub * c_t);
         (u, n)
     }
 
@@ -301,24 +300,24 @@ mod tests {
     fn direct_and_exponential_forms_agree_where_both_hold() {
         // Im z ≈ 5.3 via heavy damping: compare the exponential form with direct trig.
         let el = BarElement::new(7e8, 26.0, 6e6, 119.0, 10.0);
-        let z = el.kappa * el.h;
+        let z = el.kappa() * el.h;
         assert!(
             z.im > DIRECT_LIMIT,
             "case must exercise the stable branch: {z}"
         );
         let s = z.sin();
         assert_relative_eq!(
-            (el.kappa * el.ea * z.cos() / s).re,
+            (el.kappa() * el.ea * z.cos() / s).re,
             el.k11.re,
             max_relative = 1e-10
         );
         assert_relative_eq!(
-            (el.kappa * el.ea * z.cos() / s).im,
+            (el.kappa() * el.ea * z.cos() / s).im,
             el.k11.im,
             max_relative = 1e-10
         );
         let (u, _) = el.interpolate(C::new(1.0, 0.0), C::new(0.0, 0.0), 3.0);
-        let direct = (el.kappa * 7.0).sin() / s;
+        let direct = (el.kappa() * 7.0).sin() / s;
         assert_relative_eq!(u.re, direct.re, max_relative = 1e-9);
         assert_relative_eq!(u.im, direct.im, max_relative = 1e-9);
     }
@@ -370,9 +369,9 @@ mod tests {
             (0.0, 25.0),
         ] {
             let el = BarElement::new(7e8, 26.0, c, 119.0, h);
-            let z = el.kappa * h;
+            let z = el.kappa() * h;
             let (cot, csc) = cot_csc(z);
-            let (k11, k12) = (el.kappa * 7e8 * cot, -el.kappa * 7e8 * csc);
+            let (k11, k12) = (el.kappa() * 7e8 * cot, -el.kappa() * 7e8 * csc);
             assert!(
                 (el.k11 - k11).norm() <= 1e-13 * k11.norm(),
                 "c={c} h={h}: {} vs {k11}",

@@ -788,9 +788,11 @@ fn linear_solve(
 ) -> Result<(), WaveError> {
     let z = C::new(0.0, 0.0);
     let (dlo, dhi) = (sys.dof[win.lo], sys.dof[win.hi]);
-    for v in [&mut sys.dl, &mut sys.d, &mut sys.du, &mut sys.b] {
-        v[dlo..=dhi].fill(z);
-    }
+    // Links run up the chain, so each unknown's diagonal and right-hand side are first
+    // written by the link ending at it (assigned) and then by the link starting at it
+    // (added); its off-diagonals by the link starting at it alone. No zeroing pass.
+    sys.d[dlo] = z;
+    sys.b[dlo] = z;
     let w2 = omega * omega;
     for i in win.links() {
         let (p, q) = (sys.dof[i], sys.dof[i + 1]);
@@ -804,11 +806,11 @@ fn linear_solve(
             Link::Jump { .. } => continue,
         };
         sys.d[p] += k11;
-        sys.d[q] += k11;
-        sys.du[p] += k12;
-        sys.dl[p] += k12;
+        sys.d[q] = k11;
+        sys.du[p] = k12;
+        sys.dl[p] = k12;
         sys.b[p] -= k11 * oa + k12 * ob + force;
-        sys.b[q] -= k12 * oa + k11 * ob - force;
+        sys.b[q] = -(k12 * oa + k11 * ob - force);
     }
     for i in win.lo..=win.hi {
         let mass = chain.nodes[i].mass;
