@@ -247,17 +247,13 @@ fn ratios(kappa: C, t: f64, h: f64) -> (C, C) {
 /// Undamped element entries `(k11, k12)` at ω for the natural-frequency count, and the
 /// number of its own clamped–clamped modes strictly below ω (Wittrick–Williams J₀).
 pub fn undamped_entries(ea: f64, m: f64, omega: f64, h: f64) -> (f64, f64, usize) {
-    let (k11, k12, j0, _) = undamped_entries_sin(ea, m, omega, h);
+    let (k11, k12, j0, _) = undamped_entries_at(ea / h, omega * (m / ea).sqrt() * h);
     (k11, k12, j0)
 }
 
-/// [`undamped_entries`] and `sin kh` (whose zeros are the element's poles).
-pub fn undamped_entries_sin(ea: f64, m: f64, omega: f64, h: f64) -> (f64, f64, usize, f64) {
-    undamped_entries_at(ea / h, omega * (m / ea).sqrt() * h)
-}
-
-/// [`undamped_entries_sin`] from the element's static stiffness `EA/h` and `z = kh`
-/// (callers that sweep ω keep `h √(m/EA)` and multiply).
+/// [`undamped_entries`] from the element's static stiffness `EA/h` and `z = kh`
+/// (callers that sweep ω keep `h √(m/EA)` and multiply), and `sin kh`, whose zeros are
+/// the element's poles.
 pub fn undamped_entries_at(stiff: f64, z: f64) -> (f64, f64, usize, f64) {
     if z < 1e-8 {
         // Static limit, with the consistent-mass correction (m ω² h = (EA/h) z²).

@@ -9,7 +9,7 @@
 use super::case::{Case, End, Excitation};
 use super::chain::{Chain, Link, ToolAs};
 use super::element::undamped_entries_at;
-use super::tridiag::inertia;
+use super::tridiag::{LogProduct, inertia};
 use num_complex::Complex64 as C;
 
 /// Relative width to which each natural frequency is bisected.
@@ -194,7 +194,7 @@ impl ModeCounter {
         let w2 = omega * omega;
         // Π sin(k_e h_e), as sign and log: det K carries a simple pole at each element's
         // clamped–clamped frequency, so det K × Π sin is smooth there (see `refine`).
-        let (mut sin_sign, mut sin_log, mut sin_product) = (1.0f64, 0.0f64, 1.0f64);
+        let (mut sin_sign, mut sin_abs) = (1.0f64, LogProduct::default());
         for (i, link) in self.chain.links.iter().enumerate() {
             let (k11, k12) = match *link {
                 Link::Bar(_) => {
@@ -204,11 +204,7 @@ impl ModeCounter {
                     if sin < 0.0 {
                         sin_sign = -sin_sign;
                     }
-                    sin_product *= sin.abs();
-                    if sin_product < 1e-150 {
-                        sin_log += sin_product.ln();
-                        sin_product = 1.0;
-                    }
+                    sin_abs.push(sin.abs());
                     (k11, k12)
                 }
                 Link::Spring { k, .. } => (k, -k),
@@ -236,7 +232,7 @@ impl ModeCounter {
                 }
             }
         }
-        let sin_log = sin_log + sin_product.ln();
+        let sin_log = sin_abs.ln();
         if lo >= hi {
             return (j0, sin_sign, sin_log);
         }

@@ -76,10 +76,7 @@ pub fn solve_complex_with(
 pub fn inertia(d: &[f64], e: &[f64]) -> (usize, f64, f64) {
     let mut count = 0;
     let mut sign = 1.0;
-    let mut log = 0.0;
-    // |det| as a running product, folded into `log` before it can leave the range of
-    // doubles: one logarithm per ~1e150 instead of one per pivot.
-    let mut product = 1.0f64;
+    let mut det = LogProduct::default();
     let mut pivot = 1.0;
     for i in 0..d.len() {
         let off = if i == 0 { 0.0 } else { e[i - 1] };
@@ -91,18 +88,48 @@ pub fn inertia(d: &[f64], e: &[f64]) -> (usize, f64, f64) {
             count += 1;
             sign = -sign;
         }
-        let a = pivot.abs();
-        if !(1e-150..=1e150).contains(&a) || !(1e-150..=1e150).contains(&product) {
-            log += product.ln();
-            product = 1.0;
-            if !(1e-150..=1e150).contains(&a) {
-                log += a.ln();
-                continue;
-            }
-        }
-        product *= a;
+        det.push(pivot.abs());
     }
-    (count, sign, log + product.ln())
+    (count, sign, det.ln())
+}
+
+/// `ln Π aᵢ` of positive factors as a running product, folded into a logarithm before it
+/// can leave the range of doubles: one logarithm per ~1e150 instead of one per factor.
+#[derive(Debug, Clone, Copy)]
+pub struct LogProduct {
+    log: f64,
+    product: f64,
+}
+
+impl Default for LogProduct {
+    fn default() -> Self {
+        LogProduct {
+            log: 0.0,
+            product: 1.0,
+        }
+    }
+}
+
+impl LogProduct {
+    /// Multiply by `a > 0`.
+    #[inline]
+    pub fn push(&mut self, a: f64) {
+        const RANGE: std::ops::RangeInclusive<f64> = 1e-150..=1e150;
+        if RANGE.contains(&a) {
+            self.product *= a;
+            if !RANGE.contains(&self.product) {
+                self.log += self.product.ln();
+                self.product = 1.0;
+            }
+        } else {
+            self.log += a.ln();
+        }
+    }
+
+    /// `ln Π aᵢ`.
+    pub fn ln(self) -> f64 {
+        self.log + self.product.ln()
+    }
 }
 
 /// Number of negative eigenvalues of the real symmetric tridiagonal matrix with diagonal
@@ -173,108 +200,12 @@ mod tests {
     }
 }
 
-/// A real banded matrix with `KL` sub- and `KU` super-diagonals (`W = 2 KL + KU + 1`
-/// stored per row), factorised by Gaussian elimination with partial pivoting (LAPACK
-/// `gbtf2`'s algorithm: the fill-in of row swaps widens the upper band to `KL + KU`).
-pub struct Banded<const KL: usize, const KU: usize, const W: usize> {
-    rows: Vec<[f64; W]>,
-}
-
-impl<const KL: usize, const KU: usize, const W: usize> Banded<KL, KU, W> {
-    /// A zero n×n matrix.
-    pub fn zeros(n: usize) -> Self {
-        assert_eq!(W, 2 * KL + KU + 1, "W must be 2 KL + KU + 1");
-        Banded {
-            rows: vec![[0.0; W]; n],
-        }
-    }
-
-    /// Add `v` to entry (i, j); |i − j| must be within the bands.
-    #[inline]
-    pub fn add(&mut self, i: usize, j: usize, v: f64) {
-        debug_assert!(j + KL >= i && j <= i + KU, "({i},{j}) outside the band");
-        self.rows[i][j + KL - i] += v;
-    }
-
-    /// Reset to the zero n×n matrix, keeping the allocation.
-    pub fn reset(&mut self, n: usize) {
-        self.rows.clear();
-        self.rows.resize(n, [0.0; W]);
-    }
-
-    /// Zero row i and put 1 on its diagonal.
-    pub fn identity_row(&mut self, i: usize) {
-        self.rows[i] = [0.0; W];
-        self.rows[i][KL] = 1.0;
-    }
-
-    /// Solve `A x = b` in place (b becomes x, A its LU factors); false if A is singular.
-    pub fn solve(&mut self, b: &mut [f64]) -> bool {
-        let n = self.rows.len();
-        // Row i holds columns i − KL ..= i + KL + KU at offsets 0 ..= W − 1.
-        for k in 0..n {
-            let last = (k + KL).min(n - 1);
-            let mut p = k;
-            let mut best = self.rows[k][KL].abs();
-            for i in k + 1..=last {
-                let v = self.rows[i][k + KL - i].abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            if best == 0.0 || !best.is_finite() {
-                return false;
-            }
-            let width = (k + KL + KU).min(n - 1) - k; // columns k ..= k + width
-            if p != k {
-                let shift = p - k;
-                for t in 0..=width {
-                    let a = self.rows[k][KL + t];
-                    self.rows[k][KL + t] = self.rows[p][KL + t - shift];
-                    self.rows[p][KL + t - shift] = a;
-                }
-                b.swap(k, p);
-            }
-            let pivot_row = self.rows[k];
-            let pivot = pivot_row[KL];
-            let bk = b[k];
-            for (shift, (row, bi)) in self.rows[k + 1..=last]
-                .iter_mut()
-                .zip(&mut b[k + 1..=last])
-                .enumerate()
-            {
-                let shift = shift + 1;
-                let l = row[KL - shift] / pivot;
-                if l == 0.0 {
-                    continue;
-                }
-                row[KL - shift] = 0.0;
-                for t in 1..=width {
-                    row[KL + t - shift] -= l * pivot_row[KL + t];
-                }
-                *bi -= l * bk;
-            }
-        }
-        for k in (0..n).rev() {
-            let width = (k + KL + KU).min(n - 1) - k;
-            let row = &self.rows[k];
-            let mut s = b[k];
-            for t in 1..=width {
-                s -= row[KL + t] * b[k + t];
-            }
-            b[k] = s / row[KL];
-        }
-        b.iter().all(|v| v.is_finite())
-    }
-}
-
 /// A real block-tridiagonal matrix of 2×2 blocks (row-major `[a, b, c, d]`), solved by
 /// block elimination without pivoting. Newton's Jacobian of the self-consistent damping
 /// has this shape (a complex tridiagonal matrix in real form plus, per element, the
 /// real-linear derivative of its amplitude); its steps are trials that the caller
 /// accepts only when they lower the residual, so the speed of an unpivoted solve (a
-/// third of the banded LU's work) is worth more than pivoting's insurance, and a
+/// third of a pivoting banded LU's work) is worth more than pivoting's insurance, and a
 /// vanishing pivot block is reported as singular.
 #[derive(Debug, Clone, Default)]
 pub struct BlockTridiag {
@@ -376,8 +307,10 @@ impl BlockTridiag {
 }
 
 #[cfg(test)]
-mod banded_tests {
+mod block_tests {
     use super::*;
+    use nalgebra::{DMatrix, DVector};
+    use rand::{Rng, SeedableRng, rngs::StdRng};
 
     #[test]
     fn block_solve_matches_dense_lu_on_random_systems() {
@@ -431,35 +364,5 @@ mod banded_tests {
         blocks.add(1, 1, 1, 1, 1.0);
         let mut x = vec![[1.0, 1.0]; 2];
         assert!(!blocks.solve(&mut x));
-    }
-    use nalgebra::{DMatrix, DVector};
-    use rand::{Rng, SeedableRng, rngs::StdRng};
-
-    #[test]
-    fn banded_solve_matches_dense_lu_on_random_systems() {
-        let mut rng = StdRng::seed_from_u64(3);
-        for n in [1usize, 2, 8, 40] {
-            let (kl, ku) = (3, 3);
-            let mut dense = DMatrix::<f64>::zeros(n, n);
-            let mut band = Banded::<3, 3, 10>::zeros(n);
-            for i in 0..n {
-                for j in i.saturating_sub(kl)..=(i + ku).min(n - 1) {
-                    // A weak diagonal forces row swaps.
-                    let v = rng.random_range(-1.0..1.0) * if i == j { 0.01 } else { 1.0 };
-                    dense[(i, j)] = v;
-                    band.add(i, j, v);
-                }
-            }
-            let b: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
-            let want = dense.lu().solve(&DVector::from_vec(b.clone())).unwrap();
-            let mut x = b.clone();
-            assert!(band.solve(&mut x));
-            for i in 0..n {
-                assert!(
-                    (x[i] - want[i]).abs() < 1e-8 * (1.0 + want[i].abs()),
-                    "n={n} i={i}"
-                );
-            }
-        }
     }
 }

@@ -6,8 +6,8 @@
 //! Numerics: exact dynamic-stiffness elements assembled into a tridiagonal complex
 //! system solved by LU with partial pivoting. Nothing grows like `e^{|Im κ| L}`, so a
 //! 10 km string at μ = 0.6 stays finite (tested). Self-consistent damping is a fixed
-//! point `X = max(|U|_elem, X_floor)`, solved by Newton's method on the banded system
-//! (a handful of solves where plain relaxation needs ~50).
+//! point `X = max(|U|_elem, X_floor)`, solved by Newton's method on the
+//! block-tridiagonal system (a handful of solves where plain relaxation needs ~50).
 
 use num_complex::Complex64 as C;
 
@@ -154,8 +154,9 @@ impl WaveSolution {
         C::new(0.0, 0.0)
     }
 
-    /// U at `s` interpolated linearly between nodes: a cheap starting guess for a finer
-    /// mesh (no trigonometry).
+    /// U at `s` interpolated linearly between nodes, one binary search per call: the
+    /// reference [`Self::linear_at_nodes`] is tested against.
+    #[cfg(test)]
     pub fn probe_linear(&self, s: f64, above: bool) -> C {
         let li = self.locate(s, above);
         let (a, b) = (self.chain.nodes[li].s, self.chain.nodes[li + 1].s);
@@ -530,15 +531,7 @@ impl Ctx<'_> {
         u: &mut [C],
     ) -> Result<(), WaveError> {
         self.build(x, built, elements);
-        linear_solve(
-            self.case,
-            self.chain,
-            sys,
-            self.omega,
-            elements,
-            u,
-            self.win.get(),
-        )
+        self.solve_linear(sys, elements, u)
     }
 
     /// Picard iterations `X ← X(U)`, `U ← K(X)⁻¹ b`, with Newton steps once the residual
@@ -900,39 +893,16 @@ mod tests_hook {
 #[cfg(test)]
 mod window_tests {
     use super::*;
-    use crate::engine::case::{AotSpec, CaseSpec, ComponentSpec, KindSpec, WellSpec};
+    use crate::engine::case::samples;
 
-    fn pipe(length: f64) -> ComponentSpec {
-        ComponentSpec {
-            name: "DP".into(),
-            od: 0.127,
-            id: 0.109,
-            length,
-            ..Default::default()
-        }
-    }
-
-    /// 16 km of drill pipe with the tool `at` m above the bit, μ.
+    /// 16 km of drill pipe with the tool `at` m above the bit, μ: the uniform sample
+    /// with pipe added below its tool.
     fn long(at: f64, mu: f64) -> Case {
-        let mut aot = pipe(1.0);
-        aot.kind = KindSpec::Aot;
-        CaseSpec {
-            string: vec![pipe(at), aot, pipe(16_000.0 - at - 1.0)],
-            aot: AotSpec {
-                spring_rate: 6.12e6,
-                pump_open_area: 0.010,
-                pressure_drop: 5.86e6,
-                frequency: 19.0,
-                position: None,
-            },
-            well: WellSpec {
-                friction_factor: mu,
-                ..Default::default()
-            },
-            ..Default::default()
-        }
-        .validate()
-        .expect("valid")
+        let mut spec = samples::uniform(16_000.0 - at, mu);
+        let mut below = spec.string[1].clone();
+        below.length = at;
+        spec.string.insert(0, below);
+        spec.validate().expect("valid")
     }
 
     #[test]
