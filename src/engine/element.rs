@@ -77,6 +77,41 @@ const ZCSC: [f64; 18] = [
     2.4999672768310465e-17,
 ];
 
+/// `d/dw` of the two series, `(n + 1) c₍ₙ₊₁₎`, for the Jacobian (see [`jacobian_terms`]).
+const ZCOT_D: [f64; 17] = derivative(&ZCOT);
+/// `d/dw` of the `z csc z` series.
+const ZCSC_D: [f64; 17] = derivative(&ZCSC);
+
+const fn derivative(c: &[f64; 18]) -> [f64; 17] {
+    let mut d = [0.0; 17];
+    let mut n = 0;
+    while n < 17 {
+        d[n] = (n + 1) as f64 * c[n + 1];
+        n += 1;
+    }
+    d
+}
+
+/// Terms of the derivative series for Newton's Jacobian: the first omitted term stays
+/// below 1e-13 of the leading one. The Jacobian only steers the iteration (the residual
+/// is always that of the exact entries), so its last digits buy nothing.
+fn jacobian_terms(w: C) -> usize {
+    let a = w.norm_sqr();
+    if a <= 1e-6 {
+        4
+    } else if a <= 1e-4 {
+        5
+    } else if a <= 2.5e-3 {
+        6
+    } else if a <= 0.0625 {
+        9
+    } else if a <= 0.25 {
+        11
+    } else {
+        ZCOT_D.len()
+    }
+}
+
 /// Terms of the series needed at `w`: the first omitted term `|c_N| |w|^N` (and its
 /// share in the derivative) stays below 1e-17 (the coefficients fall like `π⁻²ⁿ`).
 fn series_terms(w: C) -> usize {
@@ -101,15 +136,6 @@ fn horner2(a: &[f64], b: &[f64], w: C) -> (C, C) {
         .zip(b)
         .rev()
         .fold((zero, zero), |(p, q), (&x, &y)| (p * w + x, q * w + y))
-}
-
-/// `Σ n cₙ wⁿ⁻¹` by Horner's rule.
-fn horner_derivative(c: &[f64], w: C) -> C {
-    c.iter()
-        .enumerate()
-        .skip(1)
-        .rev()
-        .fold(C::new(0.0, 0.0), |acc, (n, &a)| acc * w + a * n as f64)
 }
 
 /// The square root of `v` with `Im ≥ 0`, algebraically (num-complex goes through polar
@@ -164,12 +190,15 @@ impl BarElement {
     pub fn d_dc(&self, omega: f64) -> (C, C) {
         if self.w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
             let f = C::new(0.0, omega * self.h);
-            let n = series_terms(self.w);
-            return (
-                -f * horner_derivative(&ZCOT[..n], self.w),
-                f * horner_derivative(&ZCSC[..n], self.w),
-            );
+            let n = jacobian_terms(self.w);
+            let (g, s) = horner2(&ZCOT_D[..n], &ZCSC_D[..n], self.w);
+            return (-f * g, f * s);
         }
+        self.d_dc_trig(omega)
+    }
+
+    /// [`Self::d_dc`] through κ and trigonometry (any `w`).
+    fn d_dc_trig(&self, omega: f64) -> (C, C) {
         let kappa = self.kappa();
         let z = kappa * self.h;
         let (cot, csc) = cot_csc(z);
@@ -266,7 +295,8 @@ pub fn undamped_entries_at(stiff: f64, z: f64) -> (f64, f64, usize, f64) {
     // pole, floor(z/π) and the sign of sin z can disagree by one ulp; trusting the sign
     // keeps J(ω) = J₀ + s{K} monotone there.
     let turns = z * std::f64::consts::FRAC_1_PI;
-    let mut j0 = turns.floor() as usize;
+    // z > 0: truncation is the floor (and no libm call).
+    let mut j0 = turns as usize;
     let expect_positive = j0.is_multiple_of(2);
     if (s > 0.0) != expect_positive {
         let frac = turns - j0 as f64;
@@ -335,6 +365,36 @@ mod tests {
             assert!(
                 (d12 - f12).norm() <= 1e-5 * d12.norm().max(1e-3 * d11.norm()),
                 "c={c}: {d12} vs {f12}"
+            );
+        }
+    }
+
+    #[test]
+    fn series_and_trigonometric_damping_derivatives_agree() {
+        // Elements across the series range: |w| from 1e-4 to 1, light to heavy damping.
+        for (c, h) in [
+            (50.0, 0.5),
+            (50.0, 3.0),
+            (5e3, 3.0),
+            (5e4, 3.0),
+            (2e5, 3.0),
+            (1e3, 9.0),
+        ] {
+            let el = BarElement::new(7e8, 26.0, c, 119.0, h);
+            assert!(
+                el.w.norm() <= SERIES_LIMIT,
+                "{c} {h}: |w| = {}",
+                el.w.norm()
+            );
+            let (s11, s12) = el.d_dc(119.0);
+            let (t11, t12) = el.d_dc_trig(119.0);
+            assert!(
+                (s11 - t11).norm() <= 1e-11 * t11.norm(),
+                "{c} {h}: {s11} vs {t11}"
+            );
+            assert!(
+                (s12 - t12).norm() <= 1e-11 * t11.norm(),
+                "{c} {h}: {s12} vs {t12}"
             );
         }
     }

@@ -171,12 +171,12 @@ impl ModeCounter {
     }
 
     fn inertia_uncached(&self, omega: f64) -> (usize, f64, f64) {
-        let on_pole = self.transit.iter().any(|&t| {
-            let z = omega * t;
-            let pi = std::f64::consts::PI;
-            z > 0.5 && (z - (z / pi).round() * pi).abs() < 1e-9 * z
-        });
-        let omega = if on_pole { omega * (1.0 - 1e-9) } else { omega };
+        self.inertia_at(omega)
+            .unwrap_or_else(|| self.inertia_at(omega * (1.0 - 1e-9)).expect("off the pole"))
+    }
+
+    /// The inertia at ω, or None when ω is within 5e-10 of an element's pole.
+    fn inertia_at(&self, omega: f64) -> Option<(usize, f64, f64)> {
         let nodes = &self.chain.nodes;
         let n = nodes.len();
         // Strings have a few dozen pieces: keep the matrix on the stack then.
@@ -198,8 +198,12 @@ impl ModeCounter {
         for (i, link) in self.chain.links.iter().enumerate() {
             let (k11, k12) = match *link {
                 Link::Bar(_) => {
-                    let (k11, k12, j, sin) =
-                        undamped_entries_at(self.stiffness[i], omega * self.transit[i]);
+                    let z = omega * self.transit[i];
+                    let (k11, k12, j, sin) = undamped_entries_at(self.stiffness[i], z);
+                    // |sin z| = |z − jπ| to first order.
+                    if z > 0.5 && sin.abs() < 0.5e-9 * z {
+                        return None;
+                    }
                     j0 += j;
                     if sin < 0.0 {
                         sin_sign = -sin_sign;
@@ -234,10 +238,10 @@ impl ModeCounter {
         }
         let sin_log = sin_abs.ln();
         if lo >= hi {
-            return (j0, sin_sign, sin_log);
+            return Some((j0, sin_sign, sin_log));
         }
         let (neg, sign, log) = inertia(&d[lo..hi], &e[lo..hi.saturating_sub(1).max(lo)]);
-        (j0 + neg, sign * sin_sign, log + sin_log)
+        Some((j0 + neg, sign * sin_sign, log + sin_log))
     }
 
     /// Element clamped–clamped frequencies (the poles of det K) inside (lo, hi), rad/s.
@@ -267,8 +271,9 @@ impl ModeCounter {
             if p <= lo || p >= hi {
                 continue;
             }
-            // Just above the pole: is the root already passed?
-            let q = p * (1.0 + 1e-13);
+            // Just above the pole, outside the zone `inertia` moves below it (where the
+            // sign of D would be the one below the pole): is the root already passed?
+            let q = p * (1.0 + 2e-9);
             if self.count_below(q) >= n {
                 hi = p;
                 break;
@@ -320,7 +325,33 @@ impl ModeCounter {
         // lower bound and any with J(ω) ≥ n an upper bound.
         let mut lower = vec![0.0f64; total + 1];
         let mut upper = vec![w_max; total + 1];
+        // Count at ω and tighten every root's bracket the count informs.
+        let probe = |w: f64, lower: &mut [f64], upper: &mut [f64]| {
+            let j = self.count_below(w);
+            for u in upper.iter_mut().take(j + 1).skip(1) {
+                *u = u.min(w);
+            }
+            for l in lower.iter_mut().skip(j + 1) {
+                if *l < w {
+                    *l = w;
+                } else {
+                    break;
+                }
+            }
+            j
+        };
         for n in first + 1..=total {
+            // Natural frequencies of a string are nearly evenly spaced: bracket the next
+            // one tightly around the last spacing, so that Brent's method starts close.
+            let found = &out[first..];
+            if let [.., a, b] = found {
+                let (prev, spacing) = (two_pi * b, two_pi * (b - a));
+                for w in [prev + 0.93 * spacing, prev + 1.07 * spacing] {
+                    if w > lower[n] && w < upper[n] {
+                        probe(w, &mut lower, &mut upper);
+                    }
+                }
+            }
             let (mut lo, mut hi) = (lower[n], upper[n]);
             // J at the bracket ends (J(0⁺) counts the rigid-body mode).
             let mut j_lo = if lo > 0.0 {
@@ -337,18 +368,7 @@ impl ModeCounter {
                     break;
                 }
                 let mid = 0.5 * (lo + hi);
-                let j = self.count_below(mid);
-                // Tighten every root's bracket this evaluation informs.
-                for m in (n..=total).take_while(|&m| m <= j) {
-                    upper[m] = upper[m].min(mid);
-                }
-                for l in lower.iter_mut().skip(j + 1) {
-                    if *l < mid {
-                        *l = mid;
-                    } else {
-                        break;
-                    }
-                }
+                let j = probe(mid, &mut lower, &mut upper);
                 if j >= n {
                     hi = mid;
                     j_hi = j;
