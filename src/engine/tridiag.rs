@@ -239,6 +239,34 @@ impl BlockTridiag {
         }
     }
 
+    /// Size to n × n blocks, keeping the allocations and whatever the blocks hold: for
+    /// assemblies that write every block with [`Self::link`] (and zero the first
+    /// diagonal block) before adding to it.
+    pub fn resize_stale(&mut self, n: usize) {
+        for v in [&mut self.lower, &mut self.diag, &mut self.upper] {
+            v.resize(n, [0.0; 4]);
+        }
+    }
+
+    /// A coupling between unknowns p and p + 1, for assemblies that run up the band:
+    /// adds `pp` to block (p, p), sets (p, p + 1) to `pq`, (p + 1, p) to `qp` and the
+    /// diagonal block (p + 1, p + 1) to `qq` (the first write it gets).
+    #[inline]
+    pub fn link(&mut self, p: usize, pp: [f64; 4], pq: [f64; 4], qp: [f64; 4], qq: [f64; 4]) {
+        let d = &mut self.diag[p];
+        for k in 0..4 {
+            d[k] += pp[k];
+        }
+        self.upper[p] = pq;
+        self.lower[p + 1] = qp;
+        self.diag[p + 1] = qq;
+    }
+
+    /// Set block (p, p) to zero.
+    pub fn zero_diag(&mut self, p: usize) {
+        self.diag[p] = [0.0; 4];
+    }
+
     /// Add `v` at entry (i, j) of block (p, q), |p − q| ≤ 1.
     #[inline]
     pub fn add(&mut self, p: usize, q: usize, i: usize, j: usize, v: f64) {

@@ -258,6 +258,9 @@ impl System {
         let mut off = vec![0.0; chain.nodes.len()];
         for (i, link) in chain.links.iter().enumerate() {
             match link {
+                // U = x + off: the node above a jump shares the unknown below it, offset
+                // by δ; every other node is its own unknown with no offset, so the
+                // right-hand side is zero away from the jumps and the forces.
                 Link::Jump { delta, .. } => {
                     dof[i + 1] = dof[i];
                     off[i + 1] = off[i] + delta;
@@ -658,64 +661,78 @@ impl Ctx<'_> {
         let (dlo, dhi) = (sys.dof[win.lo], sys.dof[win.hi]);
         let n = dhi - dlo + 1;
         let mut jac = std::mem::take(&mut sys.jac);
-        jac.reset(n);
         let mut r = std::mem::take(&mut sys.rhs);
-        r.clear();
+        // Links run up the chain: each block and right-hand side entry is first written
+        // by the link ending at it, then added to by the link starting at it (the first
+        // unknown is zeroed). No zeroing pass.
+        jac.resize_stale(n);
+        jac.zero_diag(0);
         r.resize(n, [0.0; 2]);
+        r[0] = [0.0; 2];
         let w2 = self.omega * self.omega;
         let put = |jac: &mut Jacobian, p: usize, q: usize, a: C| jac.add_complex(p, q, a);
         let add_r = |r: &mut [[f64; 2]], p: usize, v: C| {
             r[p][0] += v.re;
             r[p][1] += v.im;
         };
+        // The real 2×2 form of multiplication by a complex number.
+        let real = |a: C| [a.re, -a.im, a.im, a.re];
         for i in win.links() {
             let (p, q) = (sys.dof[i] - dlo, sys.dof[i + 1] - dlo);
             let (ua, ub) = (u[i], u[i + 1]);
-            match chain.links[i] {
+            let (k11, k12, ra, rb) = match chain.links[i] {
                 Link::Bar(_) => {
                     let el = elements[i].expect("assembled");
-                    put(&mut jac, p, p, el.k11);
-                    put(&mut jac, p, q, el.k12);
-                    put(&mut jac, q, p, el.k12);
-                    put(&mut jac, q, q, el.k11);
-                    add_r(&mut r, p, el.k11 * ua + el.k12 * ub);
-                    add_r(&mut r, q, el.k12 * ua + el.k11 * ub);
-                    let xa = 0.5 * (abs(ua) + abs(ub));
-                    if self.coef[i] > 0.0 && xa > self.floor {
-                        let dcdx = -self.coef[i] / (x[i] * x[i]);
-                        let (d11, d12) = el.d_dc(self.omega);
-                        let gp = (d11 * ua + d12 * ub) * dcdx;
-                        let gq = (d12 * ua + d11 * ub) * dcdx;
-                        let unit = |v: C| {
-                            let m = abs(v);
-                            if m > 0.0 {
-                                [0.5 * v.re / m, 0.5 * v.im / m]
-                            } else {
-                                [0.0, 0.0]
-                            }
-                        };
-                        let cols = [(p, unit(ua)), (q, unit(ub))];
-                        for (row, g) in [(p, gp), (q, gq)] {
-                            for &(col, w) in &cols {
-                                jac.add(row, col, 0, 0, g.re * w[0]);
-                                jac.add(row, col, 0, 1, g.re * w[1]);
-                                jac.add(row, col, 1, 0, g.im * w[0]);
-                                jac.add(row, col, 1, 1, g.im * w[1]);
-                            }
-                        }
-                    }
+                    (
+                        el.k11,
+                        el.k12,
+                        el.k11 * ua + el.k12 * ub,
+                        el.k12 * ua + el.k11 * ub,
+                    )
                 }
                 Link::Spring { k, force, .. } => {
                     let kc = C::new(k, 0.0);
-                    put(&mut jac, p, p, kc);
-                    put(&mut jac, p, q, -kc);
-                    put(&mut jac, q, p, -kc);
-                    put(&mut jac, q, q, kc);
-                    add_r(&mut r, p, kc * (ua - ub) + force);
-                    add_r(&mut r, q, kc * (ub - ua) - force);
+                    (kc, -kc, kc * (ua - ub) + force, kc * (ub - ua) - force)
                 }
-                Link::Jump { .. } => {}
+                Link::Jump { .. } => continue,
+            };
+            debug_assert_eq!(q, p + 1, "links couple consecutive unknowns");
+            let (mut pp, mut pq) = (real(k11), real(k12));
+            let (mut qp, mut qq) = (pq, pp);
+            if let Link::Bar(_) = chain.links[i] {
+                let xa = 0.5 * (abs(ua) + abs(ub));
+                if self.coef[i] > 0.0 && xa > self.floor {
+                    // ∂/∂U of K(X(U)) U through the element's damping c = coef / X.
+                    let el = elements[i].expect("assembled");
+                    let dcdx = -self.coef[i] / (x[i] * x[i]);
+                    let (d11, d12) = el.d_dc(self.omega);
+                    let gp = (d11 * ua + d12 * ub) * dcdx;
+                    let gq = (d12 * ua + d11 * ub) * dcdx;
+                    // ∂X/∂(Re U, Im U) at each end: U / (2|U|).
+                    let unit = |v: C| {
+                        let m = abs(v);
+                        if m > 0.0 {
+                            [0.5 * v.re / m, 0.5 * v.im / m]
+                        } else {
+                            [0.0, 0.0]
+                        }
+                    };
+                    let (wa, wb) = (unit(ua), unit(ub));
+                    let outer = |blk: &mut [f64; 4], g: C, w: [f64; 2]| {
+                        blk[0] += g.re * w[0];
+                        blk[1] += g.re * w[1];
+                        blk[2] += g.im * w[0];
+                        blk[3] += g.im * w[1];
+                    };
+                    outer(&mut pp, gp, wa);
+                    outer(&mut pq, gp, wb);
+                    outer(&mut qp, gq, wa);
+                    outer(&mut qq, gq, wb);
+                }
             }
+            jac.link(p, pp, pq, qp, qq);
+            add_r(&mut r, p, ra);
+            r[q] = [rb.re, rb.im];
         }
         for (i, ui) in u.iter().enumerate().take(win.hi + 1).skip(win.lo) {
             let node = &chain.nodes[i];
@@ -802,8 +819,13 @@ fn linear_solve(
         sys.d[q] = k11;
         sys.du[p] = k12;
         sys.dl[p] = k12;
-        sys.b[p] -= k11 * oa + k12 * ob + force;
-        sys.b[q] = -(k12 * oa + k11 * ob - force);
+        if oa == 0.0 && ob == 0.0 {
+            sys.b[p] -= force;
+            sys.b[q] = C::new(force, 0.0);
+        } else {
+            sys.b[p] -= k11 * oa + k12 * ob + force;
+            sys.b[q] = -(k12 * oa + k11 * ob - force);
+        }
     }
     for i in win.lo..=win.hi {
         let mass = chain.nodes[i].mass;
