@@ -129,13 +129,40 @@ fn series_terms(w: C) -> usize {
     }
 }
 
-/// `(Σ aₙ wⁿ, Σ bₙ wⁿ)` by Horner's rule, interleaved.
-fn horner2(a: &[f64], b: &[f64], w: C) -> (C, C) {
-    let zero = C::new(0.0, 0.0);
-    a.iter()
-        .zip(b)
-        .rev()
-        .fold((zero, zero), |(p, q), (&x, &y)| (p * w + x, q * w + y))
+/// `(Σ aₙ wⁿ, Σ bₙ wⁿ)` over the first `n` coefficients by Horner's rule, interleaved;
+/// dispatched to a fixed length for each term count the callers use, so that the loop
+/// unrolls (the element build is the wave solver's innermost work).
+fn horner2(a: &[f64], b: &[f64], n: usize, w: C) -> (C, C) {
+    match n {
+        4 => horner2_fixed::<4>(a, b, w),
+        5 => horner2_fixed::<5>(a, b, w),
+        6 => horner2_fixed::<6>(a, b, w),
+        7 => horner2_fixed::<7>(a, b, w),
+        9 => horner2_fixed::<9>(a, b, w),
+        11 => horner2_fixed::<11>(a, b, w),
+        12 => horner2_fixed::<12>(a, b, w),
+        _ => {
+            let zero = C::new(0.0, 0.0);
+            a[..n]
+                .iter()
+                .zip(&b[..n])
+                .rev()
+                .fold((zero, zero), |(p, q), (&x, &y)| (p * w + x, q * w + y))
+        }
+    }
+}
+
+fn horner2_fixed<const N: usize>(a: &[f64], b: &[f64], w: C) -> (C, C) {
+    let (a, b): (&[f64; N], &[f64; N]) = (
+        a[..N].try_into().expect("N coefficients"),
+        b[..N].try_into().expect("N coefficients"),
+    );
+    let (mut pr, mut pi, mut qr, mut qi) = (0.0, 0.0, 0.0, 0.0);
+    for k in (0..N).rev() {
+        (pr, pi) = (pr * w.re - pi * w.im + a[k], pr * w.im + pi * w.re);
+        (qr, qi) = (qr * w.re - qi * w.im + b[k], qr * w.im + qi * w.re);
+    }
+    (C::new(pr, pi), C::new(qr, qi))
 }
 
 /// The square root of `v` with `Im ≥ 0`, algebraically (num-complex goes through polar
@@ -163,7 +190,7 @@ impl BarElement {
         let (k11, k12) = if w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
             // z cot z and z csc z are entire in w = z² inside |w| < π²: no trigonometry.
             let n = series_terms(w);
-            let (g, s) = horner2(&ZCOT[..n], &ZCSC[..n], w);
+            let (g, s) = horner2(&ZCOT, &ZCSC, n, w);
             let stiff = ea / h;
             (g * stiff, -s * stiff)
         } else {
@@ -191,7 +218,7 @@ impl BarElement {
         if self.w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
             let f = C::new(0.0, omega * self.h);
             let n = jacobian_terms(self.w);
-            let (g, s) = horner2(&ZCOT_D[..n], &ZCSC_D[..n], self.w);
+            let (g, s) = horner2(&ZCOT_D, &ZCSC_D, n, self.w);
             return (-f * g, f * s);
         }
         self.d_dc_trig(omega)
