@@ -112,6 +112,55 @@ fn jacobian_terms(w: C) -> usize {
     }
 }
 
+/// Taylor coefficients of `sin x / x` in `x²`: `(−1)ᵏ / (2k + 1)!`.
+const SINC: [f64; 12] = [
+    1.0,
+    -0.16666666666666666,
+    0.008333333333333333,
+    -0.0001984126984126984,
+    2.7557319223985893e-06,
+    -2.505210838544172e-08,
+    1.6059043836821613e-10,
+    -7.647163731819816e-13,
+    2.8114572543455206e-15,
+    -8.22063524662433e-18,
+    1.9572941063391263e-20,
+    -3.868170170630684e-23,
+];
+
+/// Taylor coefficients of `cos x` in `x²`: `(−1)ᵏ / (2k)!`.
+const COS: [f64; 12] = [
+    1.0,
+    -0.5,
+    0.041666666666666664,
+    -0.001388888888888889,
+    2.48015873015873e-05,
+    -2.755731922398589e-07,
+    2.08767569878681e-09,
+    -1.1470745597729725e-11,
+    4.779477332387385e-14,
+    -1.5619206968586225e-16,
+    4.110317623312165e-19,
+    -8.896791392450574e-22,
+];
+
+/// Terms of [`SINC`] and [`COS`] at any `v` with `|v| ≤ |w|`: the first omitted term
+/// `|v|ⁿ / (2n)!` stays below 1e-17.
+fn factorial_terms(w: C) -> usize {
+    let a = w.norm_sqr();
+    if a <= 1e-6 {
+        5
+    } else if a <= 1e-4 {
+        6
+    } else if a <= 2.5e-3 {
+        7
+    } else if a <= 0.0625 {
+        8
+    } else {
+        10
+    }
+}
+
 /// Terms of the series needed at `w`: the first omitted term `|c_N| |w|^N` (and its
 /// share in the derivative) stays below 1e-17 (the coefficients fall like `π⁻²ⁿ`).
 fn series_terms(w: C) -> usize {
@@ -138,7 +187,9 @@ fn horner2(a: &[f64], b: &[f64], n: usize, w: C) -> (C, C) {
         5 => horner2_fixed::<5>(a, b, w),
         6 => horner2_fixed::<6>(a, b, w),
         7 => horner2_fixed::<7>(a, b, w),
+        8 => horner2_fixed::<8>(a, b, w),
         9 => horner2_fixed::<9>(a, b, w),
+        10 => horner2_fixed::<10>(a, b, w),
         11 => horner2_fixed::<11>(a, b, w),
         12 => horner2_fixed::<12>(a, b, w),
         _ => {
@@ -239,6 +290,24 @@ impl BarElement {
     /// displacements `ua`, `ub`.
     pub fn interpolate(&self, ua: C, ub: C, t: f64) -> (C, C) {
         let t = t.clamp(0.0, self.h);
+        if self.w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
+            // With τ = t/h: sin κt / sin κh = τ sinc(κt) · z csc z and
+            // κ EA cos κt / sin κh = (EA/h) cos κt · z csc z, where z csc z = −k12 h/EA
+            // and sinc, cos are entire in w τ²: no trigonometry.
+            let (tau, rest) = (t / self.h, (self.h - t) / self.h);
+            let zcsc = -self.k12 * (self.h / self.ea);
+            let n = factorial_terms(self.w);
+            let (sinc_t, cos_t) = horner2(&SINC, &COS, n, self.w * (tau * tau));
+            let (sinc_r, cos_r) = horner2(&SINC, &COS, n, self.w * (rest * rest));
+            let u = (ua * (sinc_r * rest) + ub * (sinc_t * tau)) * zcsc;
+            let n = (ub * cos_t - ua * cos_r) * zcsc * (self.ea / self.h);
+            return (u, n);
+        }
+        self.interpolate_trig(ua, ub, t)
+    }
+
+    /// [`Self::interpolate`] through κ and trigonometry (any `w`).
+    fn interpolate_trig(&self, ua: C, ub: C, t: f64) -> (C, C) {
         let kappa = self.kappa();
         let (s_rest, c_rest) = ratios(kappa, self.h - t, self.h);
         let (s_t, c_t) = ratios(kappa, t, self.h);
@@ -423,6 +492,46 @@ mod tests {
                 (s12 - t12).norm() <= 1e-11 * t11.norm(),
                 "{c} {h}: {s12} vs {t12}"
             );
+        }
+    }
+
+    #[test]
+    fn series_and_trigonometric_interpolation_agree() {
+        let (ua, ub) = (C::new(1.3e-3, -0.4e-3), C::new(-0.2e-3, 0.9e-3));
+        for (c, h) in [
+            (0.0, 0.5),
+            (50.0, 3.0),
+            (5e3, 3.0),
+            (5e4, 3.0),
+            (2e5, 3.0),
+            (1e3, 9.0),
+        ] {
+            let el = BarElement::new(7e8, 26.0, c, 119.0, h);
+            assert!(
+                el.w.norm() <= SERIES_LIMIT,
+                "{c} {h}: |w| = {}",
+                el.w.norm()
+            );
+            let (_, n_end) = el.interpolate_trig(ua, ub, h);
+            for k in 0..=10 {
+                let t = h * f64::from(k) / 10.0;
+                let (us, ns) = el.interpolate(ua, ub, t);
+                let (ut, nt) = el.interpolate_trig(ua, ub, t);
+                assert!(
+                    (us - ut).norm() <= 1e-13 * ua.norm(),
+                    "{c} {h} {t}: {us} vs {ut}"
+                );
+                assert!(
+                    (ns - nt).norm() <= 1e-11 * n_end.norm(),
+                    "{c} {h} {t}: {ns} vs {nt}"
+                );
+            }
+            // The ends reproduce the nodal values and the end forces.
+            let (u0, n0) = el.interpolate(ua, ub, 0.0);
+            let (u1, n1) = el.interpolate(ua, ub, h);
+            let (fa, fb) = el.end_forces(ua, ub);
+            assert!((u0 - ua).norm() <= 1e-15 && (u1 - ub).norm() <= 1e-15);
+            assert!((n0 - fa).norm() <= 1e-12 * fa.norm() && (n1 - fb).norm() <= 1e-12 * fb.norm());
         }
     }
 
