@@ -41,6 +41,17 @@ where
     Ok(reply(fresh))
 }
 
+/// JSON bytes of a reply written into a buffer of `capacity` bytes reserved up front: a
+/// profile runs to hundreds of kB, and growing from serde_json's small default buffer
+/// doubles and copies it about ten times.
+pub fn json_bytes(value: &impl serde::Serialize, capacity: usize) -> Vec<u8> {
+    let mut out = Vec::with_capacity(capacity);
+    match serde_json::to_writer(&mut out, value) {
+        Ok(()) => out,
+        Err(_) => Vec::new(),
+    }
+}
+
 /// A reply body in the chosen representation.
 pub fn body(
     repr: Repr,

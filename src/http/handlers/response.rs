@@ -131,7 +131,8 @@ pub async fn post_response(
                     reply.weight_transfer = Some(convert::weight_transfer(t, s, mu, units));
                     reply.inputs.transfer = Some(convert::transfer_echo(wire, mu));
                 }
-                serde_json::to_vec(&reply).unwrap_or_default()
+                // ~370 bytes per station.
+                super::json_bytes(&reply, 4096 + 512 * profile.stations.len())
             },
             || render::profile_csv(&valid, &profile, sys),
             || render::profile_svg(&valid, &profile, sys),
@@ -173,10 +174,10 @@ async fn time_domain(
         Ok(body(
             repr,
             || {
-                serde_json::to_vec(&convert::time_response_body(
-                    &valid, &tp, &opts, compare, units,
-                ))
-                .unwrap_or_default()
+                super::json_bytes(
+                    &convert::time_response_body(&valid, &tp, &opts, compare, units),
+                    4096 + 1024 * tp.profile.stations.len(),
+                )
             },
             || render::time_profile_csv(&valid, &tp, sys),
             || render::time_profile_svg(&valid, &tp, sys),
