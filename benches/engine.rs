@@ -12,33 +12,12 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use aosd::engine::case::{AotSpec, Case, CaseSpec, ComponentSpec, Excitation, KindSpec, WellSpec};
+use aosd::engine::case::{Case, CaseSpec, Excitation, samples};
 use aosd::engine::modes::ModeCounter;
 use aosd::engine::sweep::{self, PressureLaw, SweepSpec};
 use aosd::engine::time_domain::{self, TimeOptions};
 use aosd::engine::{response, wave};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-
-fn pipe(name: &str, od: f64, id: f64, length: f64) -> ComponentSpec {
-    ComponentSpec {
-        name: name.into(),
-        od,
-        id,
-        length,
-        ..Default::default()
-    }
-}
-
-/// The Table 4 AOT-3 at 19 Hz.
-fn aot_3() -> AotSpec {
-    AotSpec {
-        spring_rate: 6.12e6,
-        pump_open_area: 0.010,
-        pressure_drop: 5.86e6,
-        frequency: 19.0,
-        position: None,
-    }
-}
 
 /// The paper's Table 3 baseline string (SI), AOT-3, μ = 0.2, default model settings
 /// (wave model, displacement excitation, self-consistent damping, 3 m elements).
@@ -48,53 +27,15 @@ fn baseline() -> Case {
 
 /// The baseline as given.
 fn baseline_spec() -> CaseSpec {
-    let mut string = vec![
-        pipe("Bit", 0.216, 0.057, 0.26),
-        pipe("Motor", 0.171, 0.121, 7.71),
-        pipe("Float Sub", 0.171, 0.070, 0.96),
-        pipe("UBHO", 0.171, 0.079, 0.91),
-        pipe("2 x NMDC", 0.168, 0.083, 18.29),
-        pipe("Flex Joint", 0.171, 0.076, 2.13),
-        pipe("Crossover Sub", 0.171, 0.076, 0.91),
-        pipe("81 x Drillpipe", 0.127, 0.109, 731.52),
-        pipe("AOT-3", 0.171, 0.071, 4.27),
-        pipe("DP to Surface", 0.127, 0.109, 3260.14),
-    ];
-    string[8].kind = KindSpec::Aot;
-    for i in [1, 3, 4] {
-        string[i].sensitive = true;
-    }
-    CaseSpec {
-        string,
-        aot: aot_3(),
-        well: WellSpec {
-            friction_factor: 0.2,
-            ..Default::default()
-        },
-        ..Default::default()
-    }
+    samples::baseline()
 }
 
 /// A uniform 5" × 4.28" drill-pipe string of `length` m with the AOT (a 1 m pipe body)
 /// 30 m above the bit, μ = 0.2, self-consistent damping.
 fn uniform(length: f64) -> Case {
-    let mut aot = pipe("AOT", 0.127, 0.109, 1.0);
-    aot.kind = KindSpec::Aot;
-    CaseSpec {
-        string: vec![
-            pipe("DP below", 0.127, 0.109, 30.0),
-            aot,
-            pipe("DP above", 0.127, 0.109, length - 31.0),
-        ],
-        aot: aot_3(),
-        well: WellSpec {
-            friction_factor: 0.2,
-            ..Default::default()
-        },
-        ..Default::default()
-    }
-    .validate()
-    .expect("the uniform string is valid")
+    samples::uniform_above(length, 0.2, 30.0)
+        .validate()
+        .expect("the uniform string is valid")
 }
 
 fn bench_baseline(c: &mut Criterion) {

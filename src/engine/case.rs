@@ -1274,9 +1274,10 @@ fn check_end(ck: &mut Checker, p: &str, spec: Option<EndSpec>, default: End) -> 
     }
 }
 
-#[cfg(test)]
-pub(crate) mod samples {
-    //! Cases shared by the engine's tests.
+pub mod samples {
+    //! Reference cases shared by the engine's tests and the benchmarks: the paper's
+    //! Table 3 baseline string and uniform 5" × 4.28" drill-pipe strings, all with the
+    //! Table 4 AOT-3 at 19 Hz and default model settings.
     use super::*;
 
     fn pipe(name: &str, od: f64, id: f64, length: f64) -> ComponentSpec {
@@ -1324,7 +1325,8 @@ pub(crate) mod samples {
         }
     }
 
-    /// A uniform pipe with the AOT at its bottom (the closed-form check of physics.md).
+    /// A uniform pipe of `length` m with the AOT (a 1 m pipe body) at its bottom (the
+    /// closed-form check of physics.md), friction factor `friction`.
     pub fn uniform(length: f64, friction: f64) -> CaseSpec {
         let mut aot = pipe("AOT", 0.127, 0.109, 1.0);
         aot.kind = KindSpec::Aot;
@@ -1343,6 +1345,16 @@ pub(crate) mod samples {
             },
             ..Default::default()
         }
+    }
+
+    /// [`uniform`] of `length` m in all, with `below` m of the same pipe under the tool.
+    pub fn uniform_above(length: f64, friction: f64, below: f64) -> CaseSpec {
+        let mut spec = uniform(length - below, friction);
+        let mut pipe = spec.string[1].clone();
+        pipe.name = "DP below".into();
+        pipe.length = below;
+        spec.string.insert(0, pipe);
+        spec
     }
 }
 

@@ -574,10 +574,8 @@ impl Ctx<'_> {
                     break;
                 }
                 // Converged on the window: check the whole chain with one more solve.
-                self.win.set(full);
-                self.solve_linear(sys, elements, u)?;
+                r = self.solve_whole(sys, elements, u, used, delta)?;
                 iterations += 1;
-                r = self.residual(u, used, delta);
                 candidate.copy_from_slice(u);
                 newton_trial.copy_from_slice(u);
                 continue;
@@ -616,9 +614,7 @@ impl Ctx<'_> {
         }
         if self.win.get() != full {
             // Out of iterations on the window: report the residual of the whole chain.
-            self.win.set(full);
-            self.solve_linear(sys, elements, u)?;
-            r = self.residual(u, used, delta);
+            r = self.solve_whole(sys, elements, u, used, delta)?;
         }
         x.copy_from_slice(used);
         Ok(Convergence {
@@ -627,6 +623,21 @@ impl Ctx<'_> {
             residual: r,
             coarse_iterations: 0,
         })
+    }
+
+    /// Widen the window to the whole chain, solve it with the current elements (built
+    /// with amplitudes `used`) and return its residual.
+    fn solve_whole(
+        &self,
+        sys: &mut System,
+        elements: &[Option<BarElement>],
+        u: &mut [C],
+        used: &[f64],
+        delta: f64,
+    ) -> Result<f64, WaveError> {
+        self.win.set(Window::full(self.chain));
+        self.solve_linear(sys, elements, u)?;
+        Ok(self.residual(u, used, delta))
     }
 
     /// [`linear_solve`] on the current window.
@@ -920,11 +931,9 @@ mod window_tests {
     /// 16 km of drill pipe with the tool `at` m above the bit, μ: the uniform sample
     /// with pipe added below its tool.
     fn long(at: f64, mu: f64) -> Case {
-        let mut spec = samples::uniform(16_000.0 - at, mu);
-        let mut below = spec.string[1].clone();
-        below.length = at;
-        spec.string.insert(0, below);
-        spec.validate().expect("valid")
+        samples::uniform_above(16_000.0, mu, at)
+            .validate()
+            .expect("valid")
     }
 
     #[test]
