@@ -139,6 +139,24 @@ impl Profile {
     pub fn weight_transfer(&self, case: &Case, slide: &Slide) -> Result<Transfer, Vec<Violation>> {
         weight_transfer_with(case, &self.amplitudes, slide)
     }
+
+    /// Static axial tension at a station (tension +, N): from the static string solved
+    /// with the profile, None when there is none (the paper model).
+    pub fn static_tension(&self, st: &Station) -> Option<f64> {
+        self.static_load
+            .as_ref()
+            .map(|ss| ss.tension_at(st.distance_from_bit))
+    }
+
+    /// Normal (contact) force per length at a station, N/m, as the wave model's damping
+    /// uses it; None for the paper model's abstract bar.
+    pub fn normal_force(&self, case: &Case, st: &Station) -> Option<f64> {
+        if matches!(case.model, Model::Paper(_)) {
+            return None;
+        }
+        let c = case.components.get(st.component?)?;
+        Some(case.normal_force(c, st.distance_from_bit))
+    }
 }
 
 /// |U| at every node of a wave solution, (s, |U|) in metres.

@@ -501,7 +501,6 @@ pub fn component_name(case: &ec::Case, index: Option<usize>) -> String {
 /// The profile's stations in the reply's units.
 pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station> {
     let o = Out(units.system());
-    let paper = matches!(case.model, ec::Model::Paper(_));
     let w = profile.omega;
     profile
         .stations
@@ -520,21 +519,11 @@ pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station
             acceleration: o.v(Q::Acceleration, st.acceleration(w)),
             acceleration_g: finite(st.acceleration_g(w)),
             axial_force: o.v(Q::Force, st.axial_force()),
-            static_tension: profile
-                .static_load
-                .as_ref()
-                // + 0.0: the bit's −WOB of 0 is written 0, not −0.
-                .map(|ss| o.v(Q::Force, ss.tension_at(st.distance_from_bit)) + 0.0),
-            normal_force: (!paper)
-                .then_some(st.component)
-                .flatten()
-                .and_then(|c| case.components.get(c))
-                .map(|c| {
-                    o.v(
-                        Q::ForcePerLength,
-                        case.normal_force(c, st.distance_from_bit),
-                    )
-                }),
+            // + 0.0: the bit's −WOB of 0 is written 0, not −0.
+            static_tension: profile.static_tension(st).map(|t| o.v(Q::Force, t) + 0.0),
+            normal_force: profile
+                .normal_force(case, st)
+                .map(|q| o.v(Q::ForcePerLength, q)),
             peak_displacement: None,
             mean_displacement: None,
             peak_velocity: None,

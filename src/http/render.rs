@@ -100,9 +100,11 @@ fn component_name(case: &Case, index: Option<usize>) -> String {
 
 /// The profile as CSV, one row per station from the bit up, in `units`:
 /// `distance_from_bit [ft],distance_from_tool [ft],component,side,displacement [in],`
-/// `phase [deg],velocity [ft/s],acceleration [ft/s2],acceleration_g [g],axial_force [lbf]`
-/// (field units; SI uses m, m, m, m/s, m/s2, N). `component` is the component's name
-/// (`paper bar` for the paper model's abstract bar), `side` is `below`, `above` or empty.
+/// `phase [deg],velocity [ft/s],acceleration [ft/s2],acceleration_g [g],axial_force [lbf],`
+/// `static_tension [lbf],normal_force [lbf/ft]` (field units; SI uses m, m, m, m/s,
+/// m/s2, N, N, N/m). `component` is the component's name (`paper bar` for the paper
+/// model's abstract bar), `side` is `below`, `above` or empty; the static columns are
+/// empty where the model has none (the paper model).
 pub fn profile_csv(case: &Case, profile: &Profile, units: UnitSystem) -> String {
     let (header, rows) = profile_table(case, profile, units);
     csv_table(&header, &rows)
@@ -162,8 +164,13 @@ fn profile_table(
         format!("acceleration [{}]", Acceleration.symbol(units)),
         "acceleration_g [g]".to_string(),
         format!("axial_force [{}]", Force.symbol(units)),
+        format!("static_tension [{}]", Force.symbol(units)),
+        format!("normal_force [{}]", ForcePerLength.symbol(units)),
     ];
     let w = profile.omega;
+    let optional = |v: Option<f64>, q: Quantity| {
+        v.map_or_else(String::new, |v| csv_num(units.from_si(q, v) + 0.0))
+    };
     let rows: Vec<Vec<String>> = profile
         .stations
         .iter()
@@ -179,6 +186,8 @@ fn profile_table(
                 csv_num(units.from_si(Acceleration, s.acceleration(w))),
                 csv_num(s.acceleration_g(w)),
                 csv_num(units.from_si(Force, s.axial_force())),
+                optional(profile.static_tension(s), Force),
+                optional(profile.normal_force(case, s), ForcePerLength),
             ]
         })
         .collect();
@@ -1720,19 +1729,21 @@ mod tests {
             rectangular(&rows);
             assert_eq!(rows.len(), profile.stations.len() + 1);
             let header = &rows[0];
-            assert_eq!(header.len(), 10);
+            assert_eq!(header.len(), 12);
             for (i, h) in header.iter().enumerate() {
                 assert_eq!(h.contains('[') && h.ends_with(']'), i != 2 && i != 3, "{h}");
             }
             if units == UnitSystem::Field {
                 assert_eq!(
                     text.lines().next().unwrap(),
-                    "distance_from_bit [ft],distance_from_tool [ft],component,side,displacement [in],phase [deg],velocity [ft/s],acceleration [ft/s2],acceleration_g [g],axial_force [lbf]"
+                    "distance_from_bit [ft],distance_from_tool [ft],component,side,displacement [in],phase [deg],velocity [ft/s],acceleration [ft/s2],acceleration_g [g],axial_force [lbf],static_tension [lbf],normal_force [lbf/ft]"
                 );
             } else {
                 assert_eq!(header[0], "distance_from_bit [m]");
                 assert_eq!(header[7], "acceleration [m/s2]");
                 assert_eq!(header[9], "axial_force [N]");
+                assert_eq!(header[10], "static_tension [N]");
+                assert_eq!(header[11], "normal_force [N/m]");
             }
             use Quantity::*;
             for (s, row) in profile.stations.iter().zip(&rows[1..]) {
@@ -1745,6 +1756,11 @@ mod tests {
                     (7, units.from_si(Acceleration, s.acceleration(w))),
                     (8, s.acceleration_g(w)),
                     (9, units.from_si(Force, s.axial_force())),
+                    (10, units.from_si(Force, profile.static_tension(s).unwrap())),
+                    (
+                        11,
+                        units.from_si(ForcePerLength, profile.normal_force(&case, s).unwrap()),
+                    ),
                 ];
                 for (col, v) in want {
                     let got = num(&row[col]);

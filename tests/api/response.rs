@@ -234,6 +234,20 @@ async fn csv_and_svg_representations() {
     for r in &rows {
         assert_eq!(r.split(',').count(), cols, "{r}");
     }
+    // The static columns carry the JSON's static tension and normal force.
+    let names: Vec<&str> = header.split(',').collect();
+    let col = |name: &str| names.iter().position(|h| *h == name).expect(name);
+    let (t_col, q_col) = (col("static_tension [lbf]"), col("normal_force [lbf/ft]"));
+    for (r, st) in rows.iter().zip(json["stations"].as_array().unwrap()) {
+        let fields: Vec<&str> = r.split(',').collect();
+        for (c, key) in [(t_col, "static_tension"), (q_col, "normal_force")] {
+            let (got, want): (f64, f64) = (fields[c].parse().unwrap(), st[key].as_f64().unwrap());
+            assert!(
+                (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+                "{key}: {got} vs {want}"
+            );
+        }
+    }
     let res = app
         .post_accept("/v1/response", &case, "image/svg+xml")
         .await;
