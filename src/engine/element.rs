@@ -77,7 +77,7 @@ const ZCSC: [f64; 18] = [
     2.4999672768310465e-17,
 ];
 
-/// `d/dw` of the two series, `(n + 1) c₍ₙ₊₁₎`, for the Jacobian (see [`jacobian_terms`]).
+/// `d/dw` of the two series, `(n + 1) c₍ₙ₊₁₎`, for the Jacobian (see [`JACOBIAN_TERMS`]).
 const ZCOT_D: [f64; 17] = derivative(&ZCOT);
 /// `d/dw` of the `z csc z` series.
 const ZCSC_D: [f64; 17] = derivative(&ZCSC);
@@ -90,26 +90,6 @@ const fn derivative(c: &[f64; 18]) -> [f64; 17] {
         n += 1;
     }
     d
-}
-
-/// Terms of the derivative series for Newton's Jacobian: the first omitted term stays
-/// below 1e-13 of the leading one. The Jacobian only steers the iteration (the residual
-/// is always that of the exact entries), so its last digits buy nothing.
-fn jacobian_terms(w: C) -> usize {
-    let a = w.norm_sqr();
-    if a <= 1e-6 {
-        4
-    } else if a <= 1e-4 {
-        5
-    } else if a <= 2.5e-3 {
-        6
-    } else if a <= 0.0625 {
-        9
-    } else if a <= 0.25 {
-        11
-    } else {
-        ZCOT_D.len()
-    }
 }
 
 /// Taylor coefficients of `sin x / x` in `x²`: `(−1)ᵏ / (2k + 1)!`.
@@ -144,38 +124,31 @@ const COS: [f64; 12] = [
     -8.896791392450574e-22,
 ];
 
+/// Upper bounds on `|w|²` of the ranges the term counts below are given for.
+const TERM_BUCKETS: [f64; 5] = [1e-6, 1e-4, 2.5e-3, 0.0625, 0.25];
+
+/// Terms of [`ZCOT`] and [`ZCSC`] per range of [`TERM_BUCKETS`] (then past the last):
+/// the first omitted term `|c_N| |w|^N` stays below 1e-17 (the coefficients fall like
+/// `π⁻²ⁿ`).
+const SERIES_TERMS: [usize; 6] = [6, 7, 9, 12, 18, 18];
+
+/// Terms of the derivative series [`ZCOT_D`], [`ZCSC_D`] for Newton's Jacobian: the
+/// first omitted term stays below 1e-13 of the leading one. The Jacobian only steers
+/// the iteration (the residual is always that of the exact entries), so its last digits
+/// buy nothing.
+const JACOBIAN_TERMS: [usize; 6] = [4, 5, 6, 9, 11, 17];
+
 /// Terms of [`SINC`] and [`COS`] at any `v` with `|v| ≤ |w|`: the first omitted term
 /// `|v|ⁿ / (2n)!` stays below 1e-17.
-fn factorial_terms(w: C) -> usize {
-    let a = w.norm_sqr();
-    if a <= 1e-6 {
-        5
-    } else if a <= 1e-4 {
-        6
-    } else if a <= 2.5e-3 {
-        7
-    } else if a <= 0.0625 {
-        8
-    } else {
-        10
-    }
-}
+const FACTORIAL_TERMS: [usize; 6] = [5, 6, 7, 8, 10, 10];
 
-/// Terms of the series needed at `w`: the first omitted term `|c_N| |w|^N` (and its
-/// share in the derivative) stays below 1e-17 (the coefficients fall like `π⁻²ⁿ`).
-fn series_terms(w: C) -> usize {
+/// The count of `counts` for the range of [`TERM_BUCKETS`] that `w` falls in.
+fn terms(w: C, counts: &[usize; 6]) -> usize {
     let a = w.norm_sqr();
-    if a <= 1e-6 {
-        6
-    } else if a <= 1e-4 {
-        7
-    } else if a <= 2.5e-3 {
-        9
-    } else if a <= 0.0625 {
-        12
-    } else {
-        ZCOT.len()
-    }
+    counts[TERM_BUCKETS
+        .iter()
+        .position(|&b| a <= b)
+        .unwrap_or(TERM_BUCKETS.len())]
 }
 
 /// `(Σ aₙ wⁿ, Σ bₙ wⁿ)` over the first `n` coefficients by Horner's rule, interleaved;
@@ -240,7 +213,7 @@ impl BarElement {
         let w = k2 * (h * h);
         let (k11, k12) = if w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
             // z cot z and z csc z are entire in w = z² inside |w| < π²: no trigonometry.
-            let n = series_terms(w);
+            let n = terms(w, &SERIES_TERMS);
             let (g, s) = horner2(&ZCOT, &ZCSC, n, w);
             let stiff = ea / h;
             (g * stiff, -s * stiff)
@@ -268,7 +241,7 @@ impl BarElement {
     pub fn d_dc(&self, omega: f64) -> (C, C) {
         if self.w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
             let f = C::new(0.0, omega * self.h);
-            let n = jacobian_terms(self.w);
+            let n = terms(self.w, &JACOBIAN_TERMS);
             let (g, s) = horner2(&ZCOT_D, &ZCSC_D, n, self.w);
             return (-f * g, f * s);
         }
@@ -296,7 +269,7 @@ impl BarElement {
             // and sinc, cos are entire in w τ²: no trigonometry.
             let (tau, rest) = (t / self.h, (self.h - t) / self.h);
             let zcsc = -self.k12 * (self.h / self.ea);
-            let n = factorial_terms(self.w);
+            let n = terms(self.w, &FACTORIAL_TERMS);
             let (sinc_t, cos_t) = horner2(&SINC, &COS, n, self.w * (tau * tau));
             let (sinc_r, cos_r) = horner2(&SINC, &COS, n, self.w * (rest * rest));
             let u = (ua * (sinc_r * rest) + ub * (sinc_t * tau)) * zcsc;
@@ -465,32 +438,44 @@ mod tests {
         }
     }
 
-    #[test]
-    fn series_and_trigonometric_damping_derivatives_agree() {
-        // Elements across the series range: |w| from 1e-4 to 1, light to heavy damping.
-        for (c, h) in [
+    /// Elements across the series range, `|w|` from ~1e-4 to 1: undamped, light and
+    /// heavy damping.
+    fn series_range() -> Vec<BarElement> {
+        [
+            (0.0, 0.5),
             (50.0, 0.5),
             (50.0, 3.0),
             (5e3, 3.0),
             (5e4, 3.0),
             (2e5, 3.0),
             (1e3, 9.0),
-        ] {
+        ]
+        .into_iter()
+        .map(|(c, h)| {
             let el = BarElement::new(7e8, 26.0, c, 119.0, h);
             assert!(
                 el.w.norm() <= SERIES_LIMIT,
                 "{c} {h}: |w| = {}",
                 el.w.norm()
             );
+            el
+        })
+        .collect()
+    }
+
+    #[test]
+    fn series_and_trigonometric_damping_derivatives_agree() {
+        for el in series_range() {
+            let (w, h) = (el.w, el.h);
             let (s11, s12) = el.d_dc(119.0);
             let (t11, t12) = el.d_dc_trig(119.0);
             assert!(
                 (s11 - t11).norm() <= 1e-11 * t11.norm(),
-                "{c} {h}: {s11} vs {t11}"
+                "{w} {h}: {s11} vs {t11}"
             );
             assert!(
                 (s12 - t12).norm() <= 1e-11 * t11.norm(),
-                "{c} {h}: {s12} vs {t12}"
+                "{w} {h}: {s12} vs {t12}"
             );
         }
     }
@@ -498,20 +483,8 @@ mod tests {
     #[test]
     fn series_and_trigonometric_interpolation_agree() {
         let (ua, ub) = (C::new(1.3e-3, -0.4e-3), C::new(-0.2e-3, 0.9e-3));
-        for (c, h) in [
-            (0.0, 0.5),
-            (50.0, 3.0),
-            (5e3, 3.0),
-            (5e4, 3.0),
-            (2e5, 3.0),
-            (1e3, 9.0),
-        ] {
-            let el = BarElement::new(7e8, 26.0, c, 119.0, h);
-            assert!(
-                el.w.norm() <= SERIES_LIMIT,
-                "{c} {h}: |w| = {}",
-                el.w.norm()
-            );
+        for el in series_range() {
+            let (w, h) = (el.w, el.h);
             let (_, n_end) = el.interpolate_trig(ua, ub, h);
             for k in 0..=10 {
                 let t = h * f64::from(k) / 10.0;
@@ -519,11 +492,11 @@ mod tests {
                 let (ut, nt) = el.interpolate_trig(ua, ub, t);
                 assert!(
                     (us - ut).norm() <= 1e-13 * ua.norm(),
-                    "{c} {h} {t}: {us} vs {ut}"
+                    "{w} {h} {t}: {us} vs {ut}"
                 );
                 assert!(
                     (ns - nt).norm() <= 1e-11 * n_end.norm(),
-                    "{c} {h} {t}: {ns} vs {nt}"
+                    "{w} {h} {t}: {ns} vs {nt}"
                 );
             }
             // The ends reproduce the nodal values and the end forces.
