@@ -11,6 +11,82 @@ pub fn solve_complex(dl: &mut [C], d: &mut [C], du: &mut [C], b: &mut [C]) -> bo
     solve_complex_with(dl, d, du, b, &mut du2)
 }
 
+/// Largest multiplier (1-norm ratio) the unpivoted [`solve_twisted`] accepts.
+const MAX_MULTIPLIER: f64 = 16.0;
+
+/// Solve `A x = b` like [`solve_complex_with`], eliminating from both ends towards the
+/// middle row at once ("twisted" factorisation): the two recurrences are independent,
+/// so the processor overlaps their latency (each row waits on a complex reciprocal of
+/// the previous pivot). No pivoting: if an entry to eliminate exceeds
+/// [`MAX_MULTIPLIER`] times its pivot (in 1-norm), it gives up and leaves the system
+/// untouched, and the caller uses the pivoted solve. `work` is scratch space.
+/// Returns None when it gave up, else whether the solution is finite (in `b`).
+pub fn solve_twisted(dl: &[C], d: &[C], du: &[C], b: &mut [C], work: &mut Vec<C>) -> Option<bool> {
+    let n = d.len();
+    if n < 4 {
+        return None;
+    }
+    let m = n / 2;
+    // work: reciprocal pivots (n), then the eliminated right-hand side (n).
+    work.clear();
+    work.resize(2 * n, C::new(0.0, 0.0));
+    let (inv, y) = work.split_at_mut(n);
+    // Multipliers up to 16 bound the growth of the factors (|L| |U| ≤ 17 max |A| per
+    // row), so the solve stays backward stable: a free end's first pivot is about the
+    // size of its coupling, which is no reason to pivot.
+    let fits = |pivot: C, entry: C| entry.l1_norm() <= MAX_MULTIPLIER * pivot.l1_norm();
+    // Top rows 0..m downwards, bottom rows n−1..m+1 upwards.
+    let mut r = d[0];
+    y[0] = b[0];
+    let mut s = d[n - 1];
+    y[n - 1] = b[n - 1];
+    let steps = (m - 1).max(n - 2 - m);
+    for k in 1..=steps {
+        if k < m {
+            let i = k;
+            if !fits(r, dl[i - 1]) {
+                return None;
+            }
+            let ri = r.inv();
+            inv[i - 1] = ri;
+            let f = dl[i - 1] * ri;
+            r = d[i] - f * du[i - 1];
+            y[i] = b[i] - f * y[i - 1];
+        }
+        if k <= n - 2 - m {
+            let i = n - 1 - k;
+            if !fits(s, du[i]) {
+                return None;
+            }
+            let si = s.inv();
+            inv[i + 1] = si;
+            let g = du[i] * si;
+            s = d[i] - g * dl[i];
+            y[i] = b[i] - g * y[i + 1];
+        }
+    }
+    // The middle row m meets both eliminations.
+    if !fits(r, dl[m - 1]) || !fits(s, du[m]) {
+        return None;
+    }
+    let (ri, si) = (r.inv(), s.inv());
+    inv[m - 1] = ri;
+    inv[m + 1] = si;
+    let (f, g) = (dl[m - 1] * ri, du[m] * si);
+    let gamma = d[m] - f * du[m - 1] - g * dl[m];
+    if gamma == C::new(0.0, 0.0) {
+        return None;
+    }
+    b[m] = (b[m] - f * y[m - 1] - g * y[m + 1]) * gamma.inv();
+    for i in (0..m).rev() {
+        b[i] = (y[i] - du[i] * b[i + 1]) * inv[i];
+    }
+    for i in m + 1..n {
+        b[i] = (y[i] - dl[i - 1] * b[i - 1]) * inv[i];
+    }
+    Some(b.iter().all(|x| x.is_finite()))
+}
+
 /// [`solve_complex`] with the fill-in buffer supplied (reused between solves).
 pub fn solve_complex_with(
     dl: &mut [C],
@@ -173,6 +249,63 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn twisted_solve_matches_dense_lu_or_gives_up_untouched() {
+        let mut rng = StdRng::seed_from_u64(17);
+        let r = |rng: &mut StdRng| C::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let (mut solved, mut refused) = (0, 0);
+        for trial in 0..200 {
+            let n = [4usize, 5, 6, 7, 10, 57, 300][trial % 7];
+            // From strongly diagonal (always solved) to weak diagonals (often refused).
+            let weight = [4.0, 2.0, 1.0, 0.1][trial % 4];
+            let dl: Vec<C> = (0..n - 1).map(|_| r(&mut rng)).collect();
+            let d: Vec<C> = (0..n)
+                .map(|_| r(&mut rng) * weight + 2.0 * weight)
+                .collect();
+            let du: Vec<C> = (0..n - 1).map(|_| r(&mut rng)).collect();
+            let b: Vec<C> = (0..n).map(|_| r(&mut rng)).collect();
+            let mut a = DMatrix::<C>::zeros(n, n);
+            for i in 0..n {
+                a[(i, i)] = d[i];
+                if i + 1 < n {
+                    a[(i + 1, i)] = dl[i];
+                    a[(i, i + 1)] = du[i];
+                }
+            }
+            let want = a.clone().lu().solve(&DVector::from_vec(b.clone())).unwrap();
+            let mut x = b.clone();
+            match solve_twisted(&dl, &d, &du, &mut x, &mut Vec::new()) {
+                Some(finite) => {
+                    assert!(finite);
+                    solved += 1;
+                    let scale = want.iter().map(|v| v.norm()).fold(1.0, f64::max);
+                    for i in 0..n {
+                        assert!(
+                            (x[i] - want[i]).norm() < 1e-10 * scale,
+                            "n={n} w={weight} i={i}: {} vs {}",
+                            x[i],
+                            want[i]
+                        );
+                    }
+                }
+                None => {
+                    refused += 1;
+                    assert_eq!(x, b, "a refused solve leaves b as it was");
+                }
+            }
+        }
+        assert!(
+            solved > 100 && refused > 0,
+            "solved {solved}, refused {refused}"
+        );
+        // A zero first pivot is refused.
+        let (dl, du) = (vec![C::new(1.0, 0.0); 3], vec![C::new(1.0, 0.0); 3]);
+        let mut d = vec![C::new(2.0, 0.0); 4];
+        d[0] = C::new(0.0, 0.0);
+        let mut b = vec![C::new(1.0, 0.0); 4];
+        assert_eq!(solve_twisted(&dl, &d, &du, &mut b, &mut Vec::new()), None);
     }
 
     #[test]

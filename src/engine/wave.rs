@@ -859,13 +859,23 @@ fn linear_solve(
         let value = u[win.hi] - sys.off[win.hi];
         hold(sys, dhi, value, false, (dlo, dhi));
     }
-    if !tridiag::solve_complex_with(
-        &mut sys.dl[dlo..dhi],
-        &mut sys.d[dlo..=dhi],
-        &mut sys.du[dlo..dhi],
+    let solved = tridiag::solve_twisted(
+        &sys.dl[dlo..dhi],
+        &sys.d[dlo..=dhi],
+        &sys.du[dlo..dhi],
         &mut sys.b[dlo..=dhi],
         &mut sys.fill,
-    ) {
+    )
+    .unwrap_or_else(|| {
+        tridiag::solve_complex_with(
+            &mut sys.dl[dlo..dhi],
+            &mut sys.d[dlo..=dhi],
+            &mut sys.du[dlo..dhi],
+            &mut sys.b[dlo..=dhi],
+            &mut sys.fill,
+        )
+    });
+    if !solved {
         return Err(WaveError::Singular);
     }
     for (i, ui) in u.iter_mut().enumerate().take(win.hi + 1).skip(win.lo) {
