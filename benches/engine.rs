@@ -19,6 +19,10 @@ use aosd::engine::time_domain::{self, TimeOptions};
 use aosd::engine::{response, wave};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
+/// The service's allocator (see `src/main.rs`), so the figures are the server's.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The paper's Table 3 baseline string (SI), AOT-3, μ = 0.2, default model settings
 /// (wave model, displacement excitation, self-consistent damping, 3 m elements).
 fn baseline() -> Case {

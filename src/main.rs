@@ -2,6 +2,12 @@
 
 use clap::{Parser, Subcommand};
 
+/// mimalloc keeps freed pages for reuse: with glibc's allocator every profile solve
+/// page-faulted its per-mesh buffers back in (132 faults per baseline solve against
+/// none), which cost ~10 % of the wave solve.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use aosd::http::config::Config;
 use aosd::http::router::openapi_json;
 use aosd::http::server::{Server, healthcheck, init_tracing};
