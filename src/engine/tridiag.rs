@@ -221,6 +221,20 @@ mod tests {
     use nalgebra::{DMatrix, DVector};
     use rand::{Rng, SeedableRng, rngs::StdRng};
 
+    /// The tridiagonal system solved by nalgebra's dense LU.
+    fn dense_solve(dl: &[C], d: &[C], du: &[C], b: &[C]) -> DVector<C> {
+        let n = d.len();
+        let mut a = DMatrix::<C>::zeros(n, n);
+        for i in 0..n {
+            a[(i, i)] = d[i];
+            if i + 1 < n {
+                a[(i + 1, i)] = dl[i];
+                a[(i, i + 1)] = du[i];
+            }
+        }
+        a.lu().solve(&DVector::from_vec(b.to_vec())).unwrap()
+    }
+
     #[test]
     fn complex_solve_matches_dense_lu_on_random_systems() {
         let mut rng = StdRng::seed_from_u64(7);
@@ -231,15 +245,7 @@ mod tests {
             let d: Vec<C> = (0..n).map(|_| r(&mut rng) * 0.1).collect(); // weak diagonal: pivots
             let du: Vec<C> = (0..n).map(|_| r(&mut rng)).collect();
             let b: Vec<C> = (0..n).map(|_| r(&mut rng)).collect();
-            let mut a = DMatrix::<C>::zeros(n, n);
-            for i in 0..n {
-                a[(i, i)] = d[i];
-                if i + 1 < n {
-                    a[(i + 1, i)] = dl[i];
-                    a[(i, i + 1)] = du[i];
-                }
-            }
-            let want = a.clone().lu().solve(&DVector::from_vec(b.clone())).unwrap();
+            let want = dense_solve(&dl, &d, &du, &b);
             let (mut dl2, mut d2, mut du2, mut x) = (dl.clone(), d.clone(), du.clone(), b.clone());
             assert!(solve_complex(&mut dl2, &mut d2, &mut du2, &mut x));
             for i in 0..n {
@@ -266,15 +272,7 @@ mod tests {
                 .collect();
             let du: Vec<C> = (0..n - 1).map(|_| r(&mut rng)).collect();
             let b: Vec<C> = (0..n).map(|_| r(&mut rng)).collect();
-            let mut a = DMatrix::<C>::zeros(n, n);
-            for i in 0..n {
-                a[(i, i)] = d[i];
-                if i + 1 < n {
-                    a[(i + 1, i)] = dl[i];
-                    a[(i, i + 1)] = du[i];
-                }
-            }
-            let want = a.clone().lu().solve(&DVector::from_vec(b.clone())).unwrap();
+            let want = dense_solve(&dl, &d, &du, &b);
             let mut x = b.clone();
             match solve_twisted(&dl, &d, &du, &mut x, &mut Vec::new()) {
                 Some(finite) => {
