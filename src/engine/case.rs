@@ -7,7 +7,7 @@
 
 use std::sync::Arc;
 
-use super::units::G;
+use super::units::{G, Quantity, UnitSystem};
 use super::well::soft_string::{self, Operation, SoftString};
 
 /// Young's modulus of steel, Pa (paper Table 4; Table 1's AOT-1 test used 200 GPa and
@@ -642,21 +642,48 @@ impl Case {
     }
 }
 
-/// Collects violations with their pointers.
-#[derive(Default)]
+/// Collects violations with their pointers; quotes values in the request's units.
 struct Checker {
     violations: Vec<Violation>,
+    units: UnitSystem,
 }
 
 impl Checker {
+    fn new(units: UnitSystem) -> Self {
+        Checker {
+            violations: Vec::new(),
+            units,
+        }
+    }
     fn fail(&mut self, pointer: impl Into<String>, message: impl Into<String>) {
         self.violations.push(Violation {
             pointer: pointer.into(),
             message: message.into(),
         });
     }
+    /// The SI value `v` of a `q` as the request gave it: in its units, with the unit's
+    /// symbol (none for dimensionless quantities), to 12 significant digits (so that a
+    /// round trip through SI does not show as 0.30000000000000004).
+    fn show(&self, q: Quantity, v: f64) -> String {
+        let x = self.units.from_si(q, v);
+        let x = format!("{x:.11e}").parse::<f64>().unwrap_or(x);
+        match q {
+            Quantity::Dimensionless => format!("{x}"),
+            _ => format!("{x} {}", q.symbol(self.units)),
+        }
+    }
     /// A finite number in [lo, hi] (with `lo_open` excluding lo).
-    fn range(&mut self, p: &str, what: &str, v: f64, lo: f64, lo_open: bool, hi: f64) -> bool {
+    #[allow(clippy::too_many_arguments)]
+    fn range(
+        &mut self,
+        p: &str,
+        what: &str,
+        q: Quantity,
+        v: f64,
+        lo: f64,
+        lo_open: bool,
+        hi: f64,
+    ) -> bool {
         if !v.is_finite() {
             self.fail(p, format!("{what} must be a finite number, got {v}"));
             return false;
@@ -664,24 +691,41 @@ impl Checker {
         let below = if lo_open { v <= lo } else { v < lo };
         if below {
             let op = if lo_open { ">" } else { "≥" };
-            self.fail(p, format!("{what} must be {op} {lo}, got {v}"));
+            let msg = format!(
+                "{what} must be {op} {}, got {}",
+                self.show(q, lo),
+                self.show(q, v)
+            );
+            self.fail(p, msg);
             return false;
         }
         if v > hi {
-            self.fail(p, format!("{what} must be ≤ {hi}, got {v}"));
+            let msg = format!(
+                "{what} must be ≤ {}, got {}",
+                self.show(q, hi),
+                self.show(q, v)
+            );
+            self.fail(p, msg);
             return false;
         }
         true
     }
-    fn positive(&mut self, p: &str, what: &str, v: f64, hi: f64) -> bool {
-        self.range(p, what, v, 0.0, true, hi)
+    fn positive(&mut self, p: &str, what: &str, q: Quantity, v: f64, hi: f64) -> bool {
+        self.range(p, what, q, v, 0.0, true, hi)
     }
 }
 
 impl CaseSpec {
-    /// Check every rule and resolve every default; all violations at once.
+    /// Check every rule and resolve every default; all violations at once, their
+    /// values quoted in SI.
     pub fn validate(&self) -> Result<Case, Vec<Violation>> {
-        let mut ck = Checker::default();
+        self.validate_in(UnitSystem::Si)
+    }
+
+    /// [`Self::validate`] for a request made in `units`: the messages quote values in
+    /// them (the spec itself is SI).
+    pub fn validate_in(&self, units: UnitSystem) -> Result<Case, Vec<Violation>> {
+        let mut ck = Checker::new(units);
         let components = self.check_string(&mut ck);
         let aot_indices: Vec<usize> = self
             .string
@@ -748,13 +792,15 @@ impl CaseSpec {
         let mut start = 0.0;
         for (i, c) in self.string.iter().enumerate() {
             let p = |f: &str| format!("/string/{i}/{f}");
-            let mut ok = ck.positive(&p("od"), "od", c.od, 2.0);
-            ok &= ck.range(&p("id"), "id", c.id, 0.0, false, 2.0);
+            let mut ok = ck.positive(&p("od"), "od", Quantity::Diameter, c.od, 2.0);
+            ok &= ck.range(&p("id"), "id", Quantity::Diameter, c.id, 0.0, false, 2.0);
             if ok && c.id >= c.od {
-                ck.fail(
-                    p("id"),
-                    format!("id must be smaller than od ({} ≥ {})", c.id, c.od),
+                let msg = format!(
+                    "id must be smaller than od ({} ≥ {})",
+                    ck.show(Quantity::Diameter, c.id),
+                    ck.show(Quantity::Diameter, c.od)
                 );
+                ck.fail(p("id"), msg);
                 ok = false;
             }
             let point = matches!(c.kind, KindSpec::Spring | KindSpec::Mass);
@@ -762,33 +808,77 @@ impl CaseSpec {
                 ck.range(
                     &p("length"),
                     "length",
+                    Quantity::Length,
                     c.length,
                     0.0,
                     false,
                     MAX_STRING_LENGTH,
                 )
             } else {
-                ck.positive(&p("length"), "length", c.length, MAX_STRING_LENGTH)
+                ck.positive(
+                    &p("length"),
+                    "length",
+                    Quantity::Length,
+                    c.length,
+                    MAX_STRING_LENGTH,
+                )
             };
             let e = c.youngs_modulus.unwrap_or(DEFAULT_YOUNGS_MODULUS);
-            ok &= ck.range(&p("youngs_modulus"), "youngs_modulus", e, 1e8, false, 1e13);
+            ok &= ck.range(
+                &p("youngs_modulus"),
+                "youngs_modulus",
+                Quantity::Pressure,
+                e,
+                1e8,
+                false,
+                1e13,
+            );
             let rho = c.density.unwrap_or(DEFAULT_DENSITY);
-            ok &= ck.range(&p("density"), "density", rho, 100.0, false, 50_000.0);
+            ok &= ck.range(
+                &p("density"),
+                "density",
+                Quantity::SteelDensity,
+                rho,
+                100.0,
+                false,
+                50_000.0,
+            );
             if let Some(m) = c.linear_mass {
-                ok &= ck.positive(&p("linear_mass"), "linear_mass", m, 1e5);
+                ok &= ck.positive(
+                    &p("linear_mass"),
+                    "linear_mass",
+                    Quantity::LinearMass,
+                    m,
+                    1e5,
+                );
             }
             if let Some(inc) = c.inclination {
-                ok &= ck.range(&p("inclination"), "inclination", inc, 0.0, false, 180.0);
+                ok &= ck.range(
+                    &p("inclination"),
+                    "inclination",
+                    Quantity::Dimensionless,
+                    inc,
+                    0.0,
+                    false,
+                    180.0,
+                );
             }
             if let Some(g) = c.acceleration_limit_g {
-                ok &= ck.positive(&p("acceleration_limit_g"), "acceleration_limit_g", g, 1e6);
+                ok &= ck.positive(
+                    &p("acceleration_limit_g"),
+                    "acceleration_limit_g",
+                    Quantity::Dimensionless,
+                    g,
+                    1e6,
+                );
             }
             let kind = match c.kind {
                 KindSpec::Pipe => ComponentKind::Pipe,
                 KindSpec::Aot => ComponentKind::Aot,
                 KindSpec::Spring => match c.stiffness {
                     Some(k) => {
-                        ok &= ck.positive(&p("stiffness"), "stiffness", k, 1e13);
+                        ok &=
+                            ck.positive(&p("stiffness"), "stiffness", Quantity::Stiffness, k, 1e13);
                         ComponentKind::Spring { stiffness: k }
                     }
                     None => {
@@ -799,7 +889,7 @@ impl CaseSpec {
                 },
                 KindSpec::Mass => match c.mass {
                     Some(m) => {
-                        ok &= ck.positive(&p("mass"), "mass", m, 1e7);
+                        ok &= ck.positive(&p("mass"), "mass", Quantity::Mass, m, 1e7);
                         ComponentKind::Mass { mass: m }
                     }
                     None => {
@@ -833,10 +923,12 @@ impl CaseSpec {
             out.push(comp);
         }
         if start > MAX_STRING_LENGTH {
-            ck.fail(
-                "/string",
-                format!("the string may be at most {MAX_STRING_LENGTH} m long, got {start} m"),
+            let msg = format!(
+                "the string may be at most {} long, got {}",
+                ck.show(Quantity::Length, MAX_STRING_LENGTH),
+                ck.show(Quantity::Length, start)
             );
+            ck.fail("/string", msg);
         }
         if out.len() == self.string.len() && !out.is_empty() && start <= 0.0 {
             ck.fail("/string", "the string must have a positive total length");
@@ -851,15 +943,34 @@ impl CaseSpec {
         aot_index: Option<usize>,
     ) -> Option<Aot> {
         let a = &self.aot;
-        let mut ok = ck.positive("/aot/spring_rate", "spring_rate", a.spring_rate, 1e12);
+        let mut ok = ck.positive(
+            "/aot/spring_rate",
+            "spring_rate",
+            Quantity::Stiffness,
+            a.spring_rate,
+            1e12,
+        );
         ok &= ck.positive(
             "/aot/pump_open_area",
             "pump_open_area",
+            Quantity::Area,
             a.pump_open_area,
             10.0,
         );
-        ok &= ck.positive("/aot/pressure_drop", "pressure_drop", a.pressure_drop, 1e9);
-        ok &= ck.positive("/aot/frequency", "frequency", a.frequency, MAX_FREQUENCY);
+        ok &= ck.positive(
+            "/aot/pressure_drop",
+            "pressure_drop",
+            Quantity::Pressure,
+            a.pressure_drop,
+            1e9,
+        );
+        ok &= ck.positive(
+            "/aot/frequency",
+            "frequency",
+            Quantity::Dimensionless,
+            a.frequency,
+            MAX_FREQUENCY,
+        );
         let complete = components.len() == self.string.len();
         let mut position = f64::NAN;
         if let (Some(i), true) = (aot_index, complete) {
@@ -869,6 +980,7 @@ impl CaseSpec {
                 && ck.range(
                     "/aot/position",
                     "position",
+                    Quantity::Length,
                     position,
                     0.0,
                     false,
@@ -876,15 +988,14 @@ impl CaseSpec {
                 )
                 && (position < c.start - 1e-9 || position > c.end() + 1e-9)
             {
-                ck.fail(
-                    "/aot/position",
-                    format!(
-                        "position must lie inside the AOT component \"{}\" ({} to {} m from the bit), got {position}",
-                        c.name,
-                        c.start,
-                        c.end()
-                    ),
+                let msg = format!(
+                    "position must lie inside the AOT component \"{}\" ({} to {} from the bit), got {}",
+                    c.name,
+                    ck.show(Quantity::Length, c.start),
+                    ck.show(Quantity::Length, c.end()),
+                    ck.show(Quantity::Length, position)
                 );
+                ck.fail("/aot/position", msg);
                 ok = false;
             }
             position = position.clamp(c.start, c.end());
@@ -912,6 +1023,7 @@ impl CaseSpec {
             && !ck.positive(
                 "/aot/spring_rate",
                 "spring_rate (force excitation puts k_s in series)",
+                Quantity::Stiffness,
                 k,
                 1e12,
             )
@@ -935,17 +1047,27 @@ impl CaseSpec {
         let mut ok = ck.range(
             "/well/friction_factor",
             "friction_factor",
+            Quantity::Dimensionless,
             w.friction_factor,
             0.0,
             false,
             5.0,
         );
         let mud = w.mud_density.unwrap_or(DEFAULT_MUD_DENSITY);
-        ok &= ck.range("/well/mud_density", "mud_density", mud, 0.0, false, 5_000.0);
+        ok &= ck.range(
+            "/well/mud_density",
+            "mud_density",
+            Quantity::MudDensity,
+            mud,
+            0.0,
+            false,
+            5_000.0,
+        );
         let visc = w.viscous_damping.unwrap_or(0.0);
         ok &= ck.range(
             "/well/viscous_damping",
             "viscous_damping",
+            Quantity::ViscousDamping,
             visc,
             0.0,
             false,
@@ -956,6 +1078,7 @@ impl CaseSpec {
             && ck.range(
                 "/well/hole_depth",
                 "hole_depth",
+                Quantity::Length,
                 hole_depth,
                 0.0,
                 true,
@@ -963,12 +1086,12 @@ impl CaseSpec {
             )
             && hole_depth + 1e-9 < length
         {
-            ck.fail(
-                "/well/hole_depth",
-                format!(
-                    "hole_depth ({hole_depth} m) must be at least the string length ({length} m): the bit is at hole_depth and the top at or below the surface"
-                ),
+            let msg = format!(
+                "hole_depth ({}) must be at least the string length ({}): the bit is at hole_depth and the top at or below the surface",
+                ck.show(Quantity::Length, hole_depth),
+                ck.show(Quantity::Length, length)
             );
+            ck.fail("/well/hole_depth", msg);
             ok = false;
         }
         if w.inclination.is_some() && w.survey.is_some() {
@@ -983,11 +1106,27 @@ impl CaseSpec {
             Inclination::Survey(survey.clone())
         } else {
             let inc = w.inclination.unwrap_or(DEFAULT_INCLINATION_DEG);
-            ok &= ck.range("/well/inclination", "inclination", inc, 0.0, false, 180.0);
+            ok &= ck.range(
+                "/well/inclination",
+                "inclination",
+                Quantity::Dimensionless,
+                inc,
+                0.0,
+                false,
+                180.0,
+            );
             Inclination::Uniform(inc)
         };
         let wob = w.weight_on_bit.unwrap_or(0.0);
-        ok &= ck.range("/well/weight_on_bit", "weight_on_bit", wob, 0.0, false, 1e8);
+        ok &= ck.range(
+            "/well/weight_on_bit",
+            "weight_on_bit",
+            Quantity::Force,
+            wob,
+            0.0,
+            false,
+            1e8,
+        );
         ok.then_some(Well {
             friction_factor: w.friction_factor,
             mud_density: mud,
@@ -1011,9 +1150,25 @@ impl CaseSpec {
         let m = &self.model;
         if !m.paper {
             let x_floor = m.x_floor.unwrap_or(DEFAULT_X_FLOOR);
-            let mut ok = ck.range("/model/x_floor", "x_floor", x_floor, 0.0, true, 1.0);
+            let mut ok = ck.range(
+                "/model/x_floor",
+                "x_floor",
+                Quantity::Dimensionless,
+                x_floor,
+                0.0,
+                true,
+                1.0,
+            );
             let tolerance = m.tolerance.unwrap_or(DEFAULT_TOLERANCE);
-            ok &= ck.range("/model/tolerance", "tolerance", tolerance, 0.0, true, 0.1);
+            ok &= ck.range(
+                "/model/tolerance",
+                "tolerance",
+                Quantity::Dimensionless,
+                tolerance,
+                0.0,
+                true,
+                0.1,
+            );
             let max_iterations = m.max_iterations.unwrap_or(DEFAULT_MAX_ITERATIONS);
             if !(1..=10_000).contains(&max_iterations) {
                 ck.fail(
@@ -1026,19 +1181,20 @@ impl CaseSpec {
             if ck.range(
                 "/model/element_length",
                 "element_length",
+                Quantity::Length,
                 h,
                 0.01,
                 false,
                 1000.0,
             ) && length / h > MAX_ELEMENTS as f64
             {
-                ck.fail(
-                    "/model/element_length",
-                    format!(
-                        "element_length {h} m would need {:.0} elements for a {length} m string; at most {MAX_ELEMENTS} are allowed",
-                        (length / h).ceil()
-                    ),
+                let msg = format!(
+                    "element_length {} would need {:.0} elements for a {} string; at most {MAX_ELEMENTS} are allowed",
+                    ck.show(Quantity::Length, h),
+                    (length / h).ceil(),
+                    ck.show(Quantity::Length, length)
                 );
+                ck.fail("/model/element_length", msg);
                 ok = false;
             }
             return ok.then_some(Model::Wave(WaveOptions {
@@ -1056,7 +1212,13 @@ impl CaseSpec {
             ck.fail("/model/bar", "the paper model needs a bar with a length");
             return None;
         };
-        ok &= ck.positive("/model/bar/length", "bar length", bar.length, 1e5);
+        ok &= ck.positive(
+            "/model/bar/length",
+            "bar length",
+            Quantity::Length,
+            bar.length,
+            1e5,
+        );
         let kf = m.fitting_stiffness.unwrap_or(f64::NAN);
         if m.fitting_stiffness.is_none() {
             ck.fail(
@@ -1065,7 +1227,13 @@ impl CaseSpec {
             );
             ok = false;
         } else {
-            ok &= ck.positive("/model/fitting_stiffness", "fitting_stiffness", kf, 1e13);
+            ok &= ck.positive(
+                "/model/fitting_stiffness",
+                "fitting_stiffness",
+                Quantity::Stiffness,
+                kf,
+                1e13,
+            );
         }
         let source = aot_index
             .filter(|_| components.len() == self.string.len())
@@ -1078,15 +1246,25 @@ impl CaseSpec {
         let e = pick(bar.youngs_modulus, |c| c.youngs_modulus);
         let rho = pick(bar.density, |c| c.density);
         if source.is_some() || bar.od.is_some() {
-            ok &= ck.positive("/model/bar/od", "bar od", od, 2.0);
+            ok &= ck.positive("/model/bar/od", "bar od", Quantity::Diameter, od, 2.0);
         }
         if source.is_some() || bar.id.is_some() {
-            ok &= ck.range("/model/bar/id", "bar id", id, 0.0, false, 2.0);
+            ok &= ck.range(
+                "/model/bar/id",
+                "bar id",
+                Quantity::Diameter,
+                id,
+                0.0,
+                false,
+                2.0,
+            );
             if ok && id >= od {
-                ck.fail(
-                    "/model/bar/id",
-                    format!("bar id must be smaller than od ({id} ≥ {od})"),
+                let msg = format!(
+                    "bar id must be smaller than od ({} ≥ {})",
+                    ck.show(Quantity::Diameter, id),
+                    ck.show(Quantity::Diameter, od)
                 );
+                ck.fail("/model/bar/id", msg);
                 ok = false;
             }
         }
@@ -1094,6 +1272,7 @@ impl CaseSpec {
             ok &= ck.range(
                 "/model/bar/youngs_modulus",
                 "bar youngs_modulus",
+                Quantity::Pressure,
                 e,
                 1e8,
                 false,
@@ -1104,6 +1283,7 @@ impl CaseSpec {
             ok &= ck.range(
                 "/model/bar/density",
                 "bar density",
+                Quantity::SteelDensity,
                 rho,
                 100.0,
                 false,
@@ -1112,7 +1292,13 @@ impl CaseSpec {
         }
         let amplitude = m.amplitude.unwrap_or(f64::NAN);
         if let Some(x) = m.amplitude {
-            ok &= ck.positive("/model/amplitude", "amplitude", x, 10.0);
+            ok &= ck.positive(
+                "/model/amplitude",
+                "amplitude",
+                Quantity::Displacement,
+                x,
+                10.0,
+            );
         }
         ok.then_some(Model::Paper(PaperModel {
             length: bar.length,
@@ -1143,16 +1329,16 @@ impl CaseSpec {
         };
         let spacing = self.output.spacing.unwrap_or(default);
         if self.output.spacing.is_some()
-            && ck.positive("/output/spacing", "spacing", spacing, 1e6)
+            && ck.positive("/output/spacing", "spacing", Quantity::Length, spacing, 1e6)
             && span / spacing > MAX_STATIONS as f64
         {
-            ck.fail(
-                "/output/spacing",
-                format!(
-                    "spacing {spacing} m gives {:.0} stations over {span} m; at most {MAX_STATIONS} are allowed",
-                    (span / spacing).ceil()
-                ),
+            let msg = format!(
+                "spacing {} gives {:.0} stations over {}; at most {MAX_STATIONS} are allowed",
+                ck.show(Quantity::Length, spacing),
+                (span / spacing).ceil(),
+                ck.show(Quantity::Length, span)
             );
+            ck.fail("/output/spacing", msg);
         }
         if let Some(points) = &self.output.points {
             if points.len() > MAX_STATIONS {
@@ -1168,6 +1354,7 @@ impl CaseSpec {
                     ck.range(
                         &format!("/output/points/{i}"),
                         "point",
+                        Quantity::Length,
                         x,
                         0.0,
                         false,
@@ -1198,25 +1385,32 @@ fn check_survey(ck: &mut Checker, survey: &[SurveyStation]) -> bool {
     }
     for (i, st) in survey.iter().enumerate() {
         let p = |f: &str| format!("/well/survey/{i}/{f}");
-        ok &= ck.range(&p("md"), "md", st.md, 0.0, false, 1e5);
+        ok &= ck.range(&p("md"), "md", Quantity::Length, st.md, 0.0, false, 1e5);
         ok &= ck.range(
             &p("inclination"),
             "inclination",
+            Quantity::Dimensionless,
             st.inclination,
             0.0,
             false,
             180.0,
         );
-        ok &= ck.range(&p("azimuth"), "azimuth", st.azimuth, 0.0, false, 360.0);
+        ok &= ck.range(
+            &p("azimuth"),
+            "azimuth",
+            Quantity::Dimensionless,
+            st.azimuth,
+            0.0,
+            false,
+            360.0,
+        );
         if i > 0 && st.md.is_finite() && st.md <= survey[i - 1].md {
-            ck.fail(
-                p("md"),
-                format!(
-                    "survey md must increase strictly: {} follows {}",
-                    st.md,
-                    survey[i - 1].md
-                ),
+            let msg = format!(
+                "survey md must increase strictly: {} follows {}",
+                ck.show(Quantity::Length, st.md),
+                ck.show(Quantity::Length, survey[i - 1].md)
             );
+            ck.fail(p("md"), msg);
             ok = false;
         }
     }
@@ -1227,7 +1421,15 @@ fn check_end(ck: &mut Checker, p: &str, spec: Option<EndSpec>, default: End) -> 
     let Some(e) = spec else { return default };
     let stiffness = |ck: &mut Checker, required: bool| match e.stiffness {
         Some(k) => {
-            ck.range(&format!("{p}/stiffness"), "stiffness", k, 0.0, false, 1e13);
+            ck.range(
+                &format!("{p}/stiffness"),
+                "stiffness",
+                Quantity::Stiffness,
+                k,
+                0.0,
+                false,
+                1e13,
+            );
             k
         }
         None => {
@@ -1258,7 +1460,15 @@ fn check_end(ck: &mut Checker, p: &str, spec: Option<EndSpec>, default: End) -> 
             let k = stiffness(ck, true);
             let m = match e.mass {
                 Some(m) => {
-                    ck.range(&format!("{p}/mass"), "mass", m, 0.0, false, 1e8);
+                    ck.range(
+                        &format!("{p}/mass"),
+                        "mass",
+                        Quantity::Mass,
+                        m,
+                        0.0,
+                        false,
+                        1e8,
+                    );
                     m
                 }
                 None => {

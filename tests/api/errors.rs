@@ -26,6 +26,46 @@ async fn invalid_fields_are_all_named_at_once() {
 }
 
 #[tokio::test]
+async fn messages_quote_values_in_the_units_of_the_request() {
+    let app = spawn_app().await;
+    let message = |body: &serde_json::Value, pointer: &str| {
+        body["errors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["pointer"] == pointer)
+            .map(|e| e["message"].as_str().unwrap().to_string())
+            .unwrap_or_else(|| panic!("{pointer} missing from {body}"))
+    };
+    // Field units: the 6 3/4" motor given a 9" bore, a 0.001 ft element, ΔP −5 psi.
+    let mut field = app.example("aot3-baseline-field").await;
+    field["string"][1]["id"] = json!(9.0);
+    field["model"] = json!({"element_length": 0.001});
+    field["aot"]["pressure_drop"] = json!(-5.0);
+    let (status, body, _) = problem(app.post_json("/v1/response", &field).await).await;
+    assert_eq!(status, 422);
+    assert_eq!(
+        message(&body, "/string/1/id"),
+        "id must be smaller than od (9 in ≥ 6.75 in)"
+    );
+    let m = message(&body, "/model/element_length");
+    assert!(m.ends_with("got 0.001 ft"), "{m}");
+    assert!(m.contains("0.0328083989501 ft"), "{m}");
+    assert_eq!(
+        message(&body, "/aot/pressure_drop"),
+        "pressure_drop must be > 0 psi, got -5 psi"
+    );
+    // SI: the same rules, in SI units.
+    let mut si = app.example("aot3-baseline").await;
+    si["string"][1]["id"] = json!(0.3);
+    let (_, body, _) = problem(app.post_json("/v1/response", &si).await).await;
+    assert_eq!(
+        message(&body, "/string/1/id"),
+        "id must be smaller than od (0.3 m ≥ 0.171 m)"
+    );
+}
+
+#[tokio::test]
 async fn zero_or_two_aots_are_refused() {
     let app = spawn_app().await;
     let mut case = app.example("aot3-baseline").await;

@@ -84,9 +84,10 @@ pub fn body(
 /// options without it), every one at once.
 pub fn validate_with(
     spec: crate::engine::case::CaseSpec,
+    units: crate::http::dto::Units,
     misuse: Vec<crate::engine::case::Violation>,
 ) -> Result<crate::engine::case::Case, ApiError> {
-    match spec.validate() {
+    match spec.validate_in(units.system()) {
         Ok(v) if misuse.is_empty() => Ok(v),
         Ok(_) => Err(ApiError::invalid(misuse)),
         Err(mut v) => {

@@ -62,7 +62,7 @@ pub async fn post_modes(
             message: format!("max_frequency must be in (0, {MAX_MODES_FREQUENCY}] Hz, got {fmax}"),
         });
     }
-    let case = match spec.validate() {
+    let case = match spec.validate_in(units.system()) {
         Ok(c) if violations.is_empty() => c,
         Ok(_) => return Err(ApiError::invalid(violations)),
         Err(mut v) => {

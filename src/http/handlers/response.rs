@@ -21,7 +21,7 @@ use crate::http::state::App;
 pub fn prepare(case: &Case) -> Result<(ec::Case, Option<Slide>), ApiError> {
     let parts = CaseParts::from(case);
     let units = parts.units;
-    let valid = parts.to_spec().validate();
+    let valid = parts.to_spec().validate_in(units.system());
     let omega = valid.as_ref().map_or(1.0, |c| c.aot.omega());
     let slide = case
         .transfer
