@@ -661,16 +661,9 @@ impl Checker {
             message: message.into(),
         });
     }
-    /// The SI value `v` of a `q` as the request gave it: in its units, with the unit's
-    /// symbol (none for dimensionless quantities), to 12 significant digits (so that a
-    /// round trip through SI does not show as 0.30000000000000004).
+    /// The SI value `v` of a `q` as the request gave it (see [`UnitSystem::show`]).
     fn show(&self, q: Quantity, v: f64) -> String {
-        let x = self.units.from_si(q, v);
-        let x = format!("{x:.11e}").parse::<f64>().unwrap_or(x);
-        match q {
-            Quantity::Dimensionless => format!("{x}"),
-            _ => format!("{x} {}", q.symbol(self.units)),
-        }
+        self.units.show(q, v)
     }
     /// A finite number in [lo, hi] (with `lo_open` excluding lo).
     #[allow(clippy::too_many_arguments)]

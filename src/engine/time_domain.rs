@@ -83,6 +83,7 @@ use num_complex::Complex64 as C;
 use super::case::{Case, End, MAX_ELEMENTS, Violation};
 use super::chain::{Chain, Link, ToolAs};
 use super::response::{self, Side};
+use super::units::{Quantity, UnitSystem};
 use super::wave::WaveSolution;
 
 /// Default longest element, m. Linear elements with lumped mass. Without friction the
@@ -155,6 +156,13 @@ impl TimeOptions {
     /// `/time`. Besides the ranges above, the work bound: elements × steps per period ×
     /// max_periods must not exceed [`MAX_ELEMENT_STEPS`].
     pub fn validate(&self, case: &Case) -> Vec<Violation> {
+        self.validate_in(case, UnitSystem::Si)
+    }
+
+    /// [`Self::validate`] for a request made in `units`: lengths in the messages are
+    /// quoted in them.
+    pub fn validate_in(&self, case: &Case, units: UnitSystem) -> Vec<Violation> {
+        let len = |v: f64| units.show(Quantity::Length, v);
         let mut out = Vec::new();
         let mut fail = |p: &str, m: String| {
             out.push(Violation {
@@ -168,7 +176,12 @@ impl TimeOptions {
         if !h.is_finite() || !(0.01..=1000.0).contains(&h) {
             fail(
                 "/time/element_length",
-                format!("element_length must be a finite number in [0.01, 1000] m, got {h}"),
+                format!(
+                    "element_length must be a finite number in [{}, {}], got {}",
+                    len(0.01),
+                    len(1000.0),
+                    len(h)
+                ),
             );
             mesh_ok = false;
         } else {
@@ -176,8 +189,10 @@ impl TimeOptions {
                 fail(
                     "/time/element_length",
                     format!(
-                        "element_length {h} m would need {:.0} elements for a {length} m string; at most {MAX_ELEMENTS} are allowed",
-                        (length / h).ceil()
+                        "element_length {} would need {:.0} elements for a {} string; at most {MAX_ELEMENTS} are allowed",
+                        len(h),
+                        (length / h).ceil(),
+                        len(length)
                     ),
                 );
                 mesh_ok = false;
@@ -187,9 +202,11 @@ impl TimeOptions {
                 fail(
                     "/time/element_length",
                     format!(
-                        "element_length must be at most λ/{MIN_ELEMENTS_PER_WAVELENGTH} = {:.4} m at {} Hz (shortest wavelength λ = {lambda:.3} m; linear elements need that many per wavelength), got {h} m",
-                        lambda / MIN_ELEMENTS_PER_WAVELENGTH,
-                        case.aot.frequency
+                        "element_length must be at most λ/{MIN_ELEMENTS_PER_WAVELENGTH} = {} at {} Hz (shortest wavelength λ = {}; linear elements need that many per wavelength), got {}",
+                        len(lambda / MIN_ELEMENTS_PER_WAVELENGTH),
+                        case.aot.frequency,
+                        len(lambda),
+                        len(h)
                     ),
                 );
                 mesh_ok = false;
@@ -234,7 +251,9 @@ impl TimeOptions {
                     fail(
                         &format!("/time/history_at/{i}"),
                         format!(
-                            "history stations must lie on the string, in [0, {length}] m from the bit, got {s}"
+                            "history stations must lie on the string, in [0, {}] from the bit, got {}",
+                            len(length),
+                            len(s)
                         ),
                     );
                 }

@@ -137,6 +137,18 @@ impl UnitSystem {
             UnitSystem::Field => value / q.field_factor(),
         }
     }
+
+    /// The SI value `value` of a `q` for a message: in this system, with the unit's
+    /// symbol (none for dimensionless quantities), to 12 significant digits (so that a
+    /// round trip through SI does not show as 0.30000000000000004).
+    pub fn show(self, q: Quantity, value: f64) -> String {
+        let x = self.from_si(q, value);
+        let x = format!("{x:.11e}").parse::<f64>().unwrap_or(x);
+        match q {
+            Quantity::Dimensionless => format!("{x}"),
+            _ => format!("{x} {}", q.symbol(self)),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -55,6 +55,16 @@ async fn messages_quote_values_in_the_units_of_the_request() {
         message(&body, "/aot/pressure_drop"),
         "pressure_drop must be > 0 psi, got -5 psi"
     );
+    // The time-domain options too: a history station past the top of a 13,212 ft string.
+    let mut td = app.example("aot3-baseline-field").await;
+    td["model"] = json!({"type": "time_domain", "history_at": [20000.0]});
+    let (status, body, _) = problem(app.post_json("/v1/response", &td).await).await;
+    assert_eq!(status, 422);
+    let m = message(&body, "/model/history_at/0");
+    assert!(
+        m.ends_with("in [0, 13212.3 ft] from the bit, got 20000 ft"),
+        "{m}"
+    );
     // SI: the same rules, in SI units.
     let mut si = app.example("aot3-baseline").await;
     si["string"][1]["id"] = json!(0.3);

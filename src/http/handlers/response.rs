@@ -100,7 +100,7 @@ pub async fn post_response(
     let units = parts.units;
     let (valid, slide) = prepare(&case)?;
     if let Some((opts, compare)) = convert::time_options(case.model.as_ref(), units) {
-        let v = opts.validate(&valid);
+        let v = opts.validate_in(&valid, units.system());
         if !v.is_empty() {
             return Err(ApiError::invalid(convert::time_violations(v)));
         }
