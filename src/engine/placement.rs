@@ -24,7 +24,7 @@ use super::case::{
 use super::chain::Link;
 use super::modes::ModeCounter;
 use super::response::{self, Profile};
-use super::units::G;
+use super::units::{G, Quantity, UnitSystem};
 use super::wave::{self, WaveSolution};
 use super::well::transfer::{self, Slide};
 
@@ -94,6 +94,12 @@ impl Scan {
     /// when the case does not use the wave model, which placement needs: the paper's
     /// single bar has no string below or around the tool to move it along).
     pub fn validate(&self, case: &Case) -> Vec<Violation> {
+        self.validate_in(case, UnitSystem::Si)
+    }
+
+    /// [`Self::validate`] for a request made in `units` (the messages quote them).
+    pub fn validate_in(&self, case: &Case, units: UnitSystem) -> Vec<Violation> {
+        let len = |x: f64| units.show(Quantity::Length, x);
         let mut v = Vec::new();
         let mut fail = |p: &str, m: String| {
             v.push(Violation {
@@ -120,22 +126,28 @@ impl Scan {
                 if !from.is_finite() {
                     fail(
                         "/scan/from",
-                        format!("from must be a finite distance from the bit, got {from}"),
+                        format!(
+                            "from must be a finite distance from the bit, got {}",
+                            len(from)
+                        ),
                     );
                 }
                 if !to.is_finite() {
                     fail(
                         "/scan/to",
-                        format!("to must be a finite distance from the bit, got {to}"),
+                        format!("to must be a finite distance from the bit, got {}", len(to)),
                     );
                 } else if from.is_finite() && from > to {
                     fail(
                         "/scan/to",
-                        format!("to must be at least from ({from} m), got {to}"),
+                        format!("to must be at least from ({}), got {}", len(from), len(to)),
                     );
                 }
                 if !(step.is_finite() && step > 0.0) {
-                    fail("/scan/step", format!("step must be > 0 m, got {step}"));
+                    fail(
+                        "/scan/step",
+                        format!("step must be > {}, got {}", len(0.0), len(step)),
+                    );
                 } else if from.is_finite() && to.is_finite() && from <= to {
                     let n = range_count(from, to, step);
                     if n > MAX_CANDIDATES as f64 {
@@ -227,6 +239,12 @@ pub struct Criteria {
 impl Criteria {
     /// Check the criteria against the case; pointers are under `/criteria`.
     pub fn validate(&self, case: &Case) -> Vec<Violation> {
+        self.validate_in(case, UnitSystem::Si)
+    }
+
+    /// [`Self::validate`] for a request made in `units` (the messages quote them).
+    pub fn validate_in(&self, case: &Case, units: UnitSystem) -> Vec<Violation> {
+        let show = |q: Quantity, x: f64| units.show(q, x);
         let mut v = Vec::new();
         let mut fail = |p: &str, m: String| {
             v.push(Violation {
@@ -240,7 +258,11 @@ impl Criteria {
         {
             fail(
                 "/criteria/min_displacement",
-                format!("min_displacement must be in (0, 10] m, got {d}"),
+                format!(
+                    "min_displacement must be in (0, {}], got {}",
+                    show(Quantity::Displacement, 10.0),
+                    show(Quantity::Displacement, d)
+                ),
             );
         }
         if let Some(u) = self.min_velocity
@@ -248,7 +270,11 @@ impl Criteria {
         {
             fail(
                 "/criteria/min_velocity",
-                format!("min_velocity must be in (0, 1000] m/s, got {u}"),
+                format!(
+                    "min_velocity must be in (0, {}], got {}",
+                    show(Quantity::Velocity, 1e3),
+                    show(Quantity::Velocity, u)
+                ),
             );
         }
         if self.min_displacement.is_some() && self.min_velocity.is_some() {
@@ -270,14 +296,21 @@ impl Criteria {
             if !(h.is_finite() && (0.01..=1000.0).contains(&h)) {
                 fail(
                     "/criteria/element_length",
-                    format!("element_length must be in [0.01, 1000] m, got {h}"),
+                    format!(
+                        "element_length must be in [{}, {}], got {}",
+                        show(Quantity::Length, 0.01),
+                        show(Quantity::Length, 1000.0),
+                        show(Quantity::Length, h)
+                    ),
                 );
             } else if length / h > MAX_ELEMENTS as f64 {
                 fail(
                     "/criteria/element_length",
                     format!(
-                        "element_length {h} m would need {:.0} elements for a {length} m string; at most {MAX_ELEMENTS} are allowed",
-                        (length / h).ceil()
+                        "element_length {} would need {:.0} elements for a {} string; at most {MAX_ELEMENTS} are allowed",
+                        show(Quantity::Length, h),
+                        (length / h).ceil(),
+                        show(Quantity::Length, length)
                     ),
                 );
             }
@@ -287,10 +320,14 @@ impl Criteria {
                 omega: case.aot.omega(),
                 ..*slide
             };
-            v.extend(transfer::check(&slide).into_iter().map(|x| Violation {
-                pointer: format!("/transfer{}", x.pointer),
-                message: x.message,
-            }));
+            v.extend(
+                transfer::check(&slide, units)
+                    .into_iter()
+                    .map(|x| Violation {
+                        pointer: format!("/transfer{}", x.pointer),
+                        message: x.message,
+                    }),
+            );
         } else if self.rank_by == RankBy::DeliveredWob {
             fail(
                 "/criteria/rank_by",

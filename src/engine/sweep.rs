@@ -7,6 +7,7 @@ use num_complex::Complex64 as C;
 use super::case::{Case, Model, Violation};
 use super::paper;
 use super::response::{self, SolveError};
+use super::units::{Quantity, UnitSystem};
 use super::wave;
 
 /// Most frequencies one sweep may solve.
@@ -75,6 +76,13 @@ impl SweepSpec {
 
     /// Check the sweep against the case; pointers are under `/sweep` and `/observe`.
     pub fn validate(&self, case: &Case) -> Vec<Violation> {
+        self.validate_in(case, UnitSystem::Si)
+    }
+
+    /// [`Self::validate`] for a request made in `units` (the messages quote them).
+    pub fn validate_in(&self, case: &Case, units: UnitSystem) -> Vec<Violation> {
+        let pa = |x: f64| units.show(Quantity::Pressure, x);
+        let len = |x: f64| units.show(Quantity::Length, x);
         let mut v = Vec::new();
         let mut fail = |p: &str, m: String| {
             v.push(Violation {
@@ -133,7 +141,9 @@ impl SweepSpec {
                     fail(
                         "/sweep/pressure_law/reference_pressure_drop",
                         format!(
-                            "reference_pressure_drop must be in (0, 1e9] Pa, got {reference_pressure_drop}"
+                            "reference_pressure_drop must be in (0, {}], got {}",
+                            pa(1e9),
+                            pa(*reference_pressure_drop)
                         ),
                     );
                 }
@@ -160,7 +170,11 @@ impl SweepSpec {
                         if !(dp.is_finite() && dp > 0.0 && dp <= 1e9) {
                             fail(
                                 &format!("/sweep/pressure_law/points/{i}/1"),
-                                format!("table pressure drops must be in (0, 1e9] Pa, got {dp}"),
+                                format!(
+                                    "table pressure drops must be in (0, {}], got {}",
+                                    pa(1e9),
+                                    pa(dp)
+                                ),
                             );
                         }
                     }
@@ -194,7 +208,12 @@ impl SweepSpec {
             if !(s.is_finite() && s >= lo - 1e-9 && s <= hi + 1e-9) {
                 fail(
                     &format!("/observe/{i}"),
-                    format!("observed stations must lie in [{lo}, {hi}] m from the bit, got {s}"),
+                    format!(
+                        "observed stations must lie in [{}, {}] from the bit, got {}",
+                        len(lo),
+                        len(hi),
+                        len(s)
+                    ),
                 );
             }
         }

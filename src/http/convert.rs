@@ -239,9 +239,9 @@ pub fn slide(t: &Transfer, units: Units, omega: f64) -> Slide {
     }
 }
 
-/// A slide's own violations, under `/transfer`.
-pub fn slide_violations(s: &Slide) -> Vec<ec::Violation> {
-    crate::engine::well::transfer::check(s)
+/// A slide's own violations, under `/transfer`, quoting values in `units`.
+pub fn slide_violations(s: &Slide, units: Units) -> Vec<ec::Violation> {
+    crate::engine::well::transfer::check(s, units.system())
         .into_iter()
         .map(|v| ec::Violation {
             pointer: format!("/transfer{}", v.pointer),

@@ -65,6 +65,28 @@ async fn messages_quote_values_in_the_units_of_the_request() {
         m.ends_with("in [0, 13212.3 ft] from the bit, got 20000 ft"),
         "{m}"
     );
+    // Sweep, placement and weight transfer in field units.
+    let mut sweep = app.example("aot3-baseline-field").await;
+    sweep["sweep"] = json!({"from": 15.0, "to": 19.0, "step": 1.0});
+    sweep["observe"] = json!([20000.0]);
+    let (_, body, _) = problem(app.post_json("/v1/sweep", &sweep).await).await;
+    let m = message(&body, "/observe/0");
+    assert!(
+        m.ends_with("[0 ft, 13212.3 ft] from the bit, got 20000 ft"),
+        "{m}"
+    );
+    let mut scan = app.example("aot3-baseline-field").await;
+    scan["scan"] = json!({"from": 3000.0, "to": 1000.0, "step": 100.0});
+    let (_, body, _) = problem(app.post_json("/v1/placement", &scan).await).await;
+    assert_eq!(
+        message(&body, "/scan/to"),
+        "to must be at least from (3000 ft), got 1000 ft"
+    );
+    let mut slide = app.example("aot3-baseline-field").await;
+    slide["transfer"] = json!({"slack_off": -1000.0, "slide_velocity": 0.05});
+    let (_, body, _) = problem(app.post_json("/v1/response", &slide).await).await;
+    let m = message(&body, "/transfer/slack_off");
+    assert!(m.ends_with("got -1000 lbf"), "{m}");
     // SI: the same rules, in SI units.
     let mut si = app.example("aot3-baseline").await;
     si["string"][1]["id"] = json!(0.3);

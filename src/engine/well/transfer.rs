@@ -46,6 +46,7 @@
 
 use super::soft_string::{Operation, SoftString, SoftStringModel};
 use crate::engine::case::{Case, Violation};
+use crate::engine::units::{Quantity, UnitSystem};
 
 /// Effective Coulomb friction factor when a harmonic velocity of amplitude
 /// `velocity_amplitude` (V = ωX, m/s) is superposed on a steady slide at
@@ -158,8 +159,8 @@ impl Transfer {
 }
 
 /// The slide's own rules (before any string is integrated): pointers `/slack_off`,
-/// `/slide_velocity`, `/omega`, `/friction_factor`.
-pub fn check(slide: &Slide) -> Vec<Violation> {
+/// `/slide_velocity`, `/omega`, `/friction_factor`; values quoted in `units`.
+pub fn check(slide: &Slide, units: UnitSystem) -> Vec<Violation> {
     let mut v = Vec::new();
     let mut need = |ok: bool, pointer: &str, message: String| {
         if !ok {
@@ -174,7 +175,7 @@ pub fn check(slide: &Slide) -> Vec<Violation> {
         "/slack_off",
         format!(
             "slack_off must be a finite force ≥ 0, got {}",
-            slide.slack_off
+            units.show(Quantity::Force, slide.slack_off)
         ),
     );
     need(
@@ -182,7 +183,7 @@ pub fn check(slide: &Slide) -> Vec<Violation> {
         "/slide_velocity",
         format!(
             "slide_velocity must be a finite velocity > 0 (the string slides down), got {}",
-            slide.slide_velocity
+            units.show(Quantity::Velocity, slide.slide_velocity)
         ),
     );
     need(
@@ -272,7 +273,7 @@ pub fn weight_transfer(
     amplitudes: &[(f64, f64)],
     slide: &Slide,
 ) -> Result<Transfer, Vec<Violation>> {
-    let mut bad = check(slide);
+    let mut bad = check(slide, UnitSystem::Si);
     let x = match Amplitudes::new(amplitudes) {
         Ok(x) => Some(x),
         Err(v) => {

@@ -66,8 +66,8 @@ pub fn prepare(req: &PlacementRequest) -> Result<(Case, Scan, Criteria), ApiErro
     let misuse =
         crate::http::convert::model_type_violations(req.model.as_ref(), false, "/v1/placement");
     let case = crate::http::handlers::validate_with(parts.to_spec(), units, misuse)?;
-    let mut violations = scan.validate(&case);
-    violations.extend(criteria.validate(&case));
+    let mut violations = scan.validate_in(&case, units.system());
+    violations.extend(criteria.validate_in(&case, units.system()));
     if !violations.is_empty() {
         return Err(ApiError::invalid(violations));
     }

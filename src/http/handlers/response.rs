@@ -37,7 +37,7 @@ pub fn prepare(case: &Case) -> Result<(ec::Case, Option<Slide>), ApiError> {
         "/v1/response",
     ));
     if let Some(s) = &slide {
-        violations.extend(convert::slide_violations(s));
+        violations.extend(convert::slide_violations(s, units));
         let time_domain = convert::time_options(case.model.as_ref(), units).is_some();
         if time_domain {
             violations.push(ec::Violation {

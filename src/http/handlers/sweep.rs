@@ -77,7 +77,7 @@ pub fn prepare(req: &SweepRequest) -> Result<(Case, SweepSpec), ApiError> {
     let misuse = convert::model_type_violations(req.model.as_ref(), false, "/v1/sweep");
     let case = crate::http::handlers::validate_with(parts.to_spec(), units, misuse)?;
     let spec = convert::sweep_spec(&req.sweep, &req.observe, &case, units);
-    let mut violations = spec.validate(&case);
+    let mut violations = spec.validate_in(&case, units.system());
     if !violations.is_empty() {
         violations.dedup();
         return Err(ApiError::invalid(violations));
