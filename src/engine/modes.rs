@@ -171,12 +171,15 @@ impl ModeCounter {
     }
 
     fn inertia_uncached(&self, omega: f64) -> (usize, f64, f64) {
-        self.inertia_at(omega)
-            .unwrap_or_else(|| self.inertia_at(omega * (1.0 - 1e-9)).expect("off the pole"))
+        // Just below a pole, the entries are large but finite (even should the point
+        // land near another element's pole: it is not on it).
+        self.inertia_at(omega, true)
+            .or_else(|| self.inertia_at(omega * (1.0 - 1e-9), false))
+            .expect("unguarded counts always answer")
     }
 
-    /// The inertia at ω, or None when ω is within 5e-10 of an element's pole.
-    fn inertia_at(&self, omega: f64) -> Option<(usize, f64, f64)> {
+    /// The inertia at ω; with `guard`, None when ω is within 5e-10 of an element's pole.
+    fn inertia_at(&self, omega: f64, guard: bool) -> Option<(usize, f64, f64)> {
         let nodes = &self.chain.nodes;
         let n = nodes.len();
         // Strings have a few dozen pieces: keep the matrix on the stack then.
@@ -201,7 +204,7 @@ impl ModeCounter {
                     let z = omega * self.transit[i];
                     let (k11, k12, j, sin) = undamped_entries_at(self.stiffness[i], z);
                     // |sin z| = |z − jπ| to first order.
-                    if z > 0.5 && sin.abs() < 0.5e-9 * z {
+                    if guard && z > 0.5 && sin.abs() < 0.5e-9 * z {
                         return None;
                     }
                     j0 += j;
