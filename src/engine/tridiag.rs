@@ -362,7 +362,9 @@ fn mul_vec(a: &[f64; 4], v: [f64; 2]) -> [f64; 2] {
 }
 
 impl BlockTridiag {
-    /// Reset to the zero matrix of n × n blocks, keeping the allocations.
+    /// Reset to the zero matrix of n × n blocks, keeping the allocations (the tests'
+    /// way in; the solver assembles with [`Self::resize_stale`] and [`Self::link`]).
+    #[cfg(test)]
     pub fn reset(&mut self, n: usize) {
         for v in [&mut self.lower, &mut self.diag, &mut self.upper] {
             v.clear();
