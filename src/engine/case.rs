@@ -642,6 +642,17 @@ impl Case {
     }
 }
 
+/// Why elements of `h` m are refused on a `length` m string (more than [`MAX_ELEMENTS`]),
+/// in `units`; shared by every model with a mesh.
+pub fn too_many_elements(units: UnitSystem, h: f64, length: f64) -> String {
+    format!(
+        "element_length {} would need {:.0} elements for a {} string; at most {MAX_ELEMENTS} are allowed",
+        units.show(Quantity::Length, h),
+        (length / h).ceil(),
+        units.show(Quantity::Length, length)
+    )
+}
+
 /// Collects violations with their pointers; quotes values in the request's units.
 struct Checker {
     violations: Vec<Violation>,
@@ -1181,12 +1192,7 @@ impl CaseSpec {
                 1000.0,
             ) && length / h > MAX_ELEMENTS as f64
             {
-                let msg = format!(
-                    "element_length {} would need {:.0} elements for a {} string; at most {MAX_ELEMENTS} are allowed",
-                    ck.show(Quantity::Length, h),
-                    (length / h).ceil(),
-                    ck.show(Quantity::Length, length)
-                );
+                let msg = too_many_elements(ck.units, h, length);
                 ck.fail("/model/element_length", msg);
                 ok = false;
             }

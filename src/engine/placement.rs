@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use super::case::{
     Case, Component, ComponentKind, DEFAULT_ACCELERATION_LIMIT_G, MAX_ELEMENTS, Model, Violation,
-    WaveOptions,
+    WaveOptions, too_many_elements,
 };
 use super::chain::Link;
 use super::modes::ModeCounter;
@@ -306,12 +306,7 @@ impl Criteria {
             } else if length / h > MAX_ELEMENTS as f64 {
                 fail(
                     "/criteria/element_length",
-                    format!(
-                        "element_length {} would need {:.0} elements for a {} string; at most {MAX_ELEMENTS} are allowed",
-                        show(Quantity::Length, h),
-                        (length / h).ceil(),
-                        show(Quantity::Length, length)
-                    ),
+                    too_many_elements(units, h, length),
                 );
             }
         }

@@ -80,7 +80,7 @@
 
 use num_complex::Complex64 as C;
 
-use super::case::{Case, End, MAX_ELEMENTS, Violation};
+use super::case::{Case, End, MAX_ELEMENTS, Violation, too_many_elements};
 use super::chain::{Chain, Link, ToolAs};
 use super::response::{self, Side};
 use super::units::{Quantity, UnitSystem};
@@ -186,15 +186,7 @@ impl TimeOptions {
             mesh_ok = false;
         } else {
             if length / h > MAX_ELEMENTS as f64 {
-                fail(
-                    "/time/element_length",
-                    format!(
-                        "element_length {} would need {:.0} elements for a {} string; at most {MAX_ELEMENTS} are allowed",
-                        len(h),
-                        (length / h).ceil(),
-                        len(length)
-                    ),
-                );
+                fail("/time/element_length", too_many_elements(units, h, length));
                 mesh_ok = false;
             }
             let lambda = shortest_wavelength(case);

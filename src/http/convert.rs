@@ -3,7 +3,7 @@
 use crate::engine::case::Violation;
 use crate::engine::case::{self as ec, CaseSpec};
 use crate::engine::placement::RankBy;
-use crate::engine::response::{Profile, Side as ESide, TimeProfile};
+use crate::engine::response::{Profile, Side as ESide, SolverReport, TimeProfile};
 use crate::engine::sweep::{PressureLaw as EPressureLaw, Sweep, SweepSpec};
 use crate::engine::time_domain::TimeOptions;
 use crate::engine::units::{Quantity as Q, UnitSystem};
@@ -491,6 +491,22 @@ pub fn resolved_inputs(case: &ec::Case, units: Units) -> Case {
     }
 }
 
+/// A wave (or paper) solve's report, with the time-domain fields absent.
+fn wave_solver(r: &SolverReport) -> Solver {
+    Solver {
+        iterations: r.iterations,
+        converged: r.converged,
+        residual: finite(r.residual),
+        size: r.size,
+        periods: None,
+        steady_change: None,
+        time_step: None,
+        steps_per_period: None,
+        elements: None,
+        energy: None,
+    }
+}
+
 /// The component name of a station.
 pub fn component_name(case: &ec::Case, index: Option<usize>) -> String {
     index
@@ -587,18 +603,7 @@ pub fn response_body(case: &ec::Case, profile: &Profile, units: Units) -> Respon
         natural_frequencies: profile.natural_frequencies.clone(),
         stations: stations(case, profile, units),
         summary: summary(case, profile, units),
-        solver: Solver {
-            iterations: profile.solver.iterations,
-            converged: profile.solver.converged,
-            residual: finite(profile.solver.residual),
-            size: profile.solver.size,
-            periods: None,
-            steady_change: None,
-            time_step: None,
-            steps_per_period: None,
-            elements: None,
-            energy: None,
-        },
+        solver: wave_solver(&profile.solver),
         well: well_static(case, profile, units),
         weight_transfer: None,
         warnings: profile.warnings.clone(),
@@ -762,18 +767,7 @@ pub fn time_response_body(
     if let Some(c) = &tp.comparison {
         let largest = c.largest.map(|i| c.stations[i]);
         body.comparison = Some(Comparison {
-            wave_solver: Solver {
-                iterations: c.wave_solver.iterations,
-                converged: c.wave_solver.converged,
-                residual: finite(c.wave_solver.residual),
-                size: c.wave_solver.size,
-                periods: None,
-                steady_change: None,
-                time_step: None,
-                steps_per_period: None,
-                elements: None,
-                energy: None,
-            },
+            wave_solver: wave_solver(&c.wave_solver),
             stations: c
                 .stations
                 .iter()
