@@ -7,7 +7,7 @@ use crate::engine::response::{Profile, Side as ESide, SolverReport, TimeProfile}
 use crate::engine::sweep::{PressureLaw as EPressureLaw, Sweep, SweepSpec};
 use crate::engine::time_domain::TimeOptions;
 use crate::engine::units::{Quantity as Q, UnitSystem};
-use crate::engine::well::soft_string::{DEFAULT_MAX_SEGMENT, Operation, SoftStringModel};
+use crate::engine::well::soft_string::Operation;
 use crate::engine::well::transfer::{Slide, Transfer as ETransfer};
 
 use super::dto::*;
@@ -288,8 +288,7 @@ pub fn transfer_echo(t: &Transfer, mu: f64) -> Transfer {
 pub fn well_static(case: &ec::Case, profile: &Profile, units: Units) -> Option<WellStatic> {
     let ss = profile.static_load.as_ref()?;
     let o = Out(units.system());
-    let model = SoftStringModel::new(case, DEFAULT_MAX_SEGMENT).ok();
-    let free = model.map_or(0.0, |m| m.free_weight());
+    let free = ss.free_weight;
     let wob = case.well.weight_on_bit;
     // The soft string's own elements; else every component's middle and every station
     // (along a survey q_N varies inside a component).

@@ -256,6 +256,9 @@ pub struct SoftString {
     pub nodes: Vec<Node>,
     /// Elements, `segments[i]` between `nodes[i]` and `nodes[i + 1]`.
     pub segments: Vec<SegmentLoad>,
+    /// Hook load of the same string hanging free (no friction, no WOB), N: see
+    /// [`SoftStringModel::free_weight`]. Kept so that replies need not integrate again.
+    pub free_weight: f64,
 }
 
 impl SoftString {
@@ -486,7 +489,7 @@ impl SoftStringModel {
     /// that drag and slack-off are measured from.
     pub fn free_weight(&self) -> f64 {
         self.integrate(0.0, Operation::Rotating, 0.0, |_, _| 0.0)
-            .hook_load()
+            .free_weight
     }
 
     /// Integrate with the settings of `opts` (its `max_segment` is the model's).
@@ -510,6 +513,9 @@ impl SoftStringModel {
         let first = self.nodes[0];
         let mut tension = -wob;
         let mut torque = bit_torque;
+        // Σ w_b ΔTVD and the point weights' vertical parts: the frictionless, WOB-free
+        // hook load.
+        let mut free = 0.0;
         let mut points = self.points.iter().peekable();
         let node = |g: NodeGeom, tension: f64, torque: f64| Node {
             s: g.s,
@@ -522,10 +528,11 @@ impl SoftStringModel {
         };
         // Point loads on the bit node (a zero-length mass first in the string).
         let mut apply_points =
-            |at: usize, tension: &mut f64, torque: &mut f64, t: Vec3, mu: f64| {
+            |at: usize, tension: &mut f64, torque: &mut f64, free: &mut f64, t: Vec3, mu: f64| {
                 while let Some(p) = points.next_if(|p| p.node == at) {
                     let cos = t[2];
                     let sin = (1.0 - cos * cos).max(0.0).sqrt();
+                    *free += p.weight * cos;
                     *tension += p.weight * cos + sigma * mu * p.weight * sin;
                     if rotating {
                         *torque += mu * p.weight * sin * p.radius;
@@ -533,13 +540,14 @@ impl SoftStringModel {
                 }
             };
         let mu0 = self.segments.first().map_or(0.0, |g| friction(0, g));
-        apply_points(0, &mut tension, &mut torque, first.tangent, mu0);
+        apply_points(0, &mut tension, &mut torque, &mut free, first.tangent, mu0);
         nodes.push(node(first, tension, torque));
         for (i, g) in self.segments.iter().enumerate() {
             let mu = friction(i, g);
             let ds = g.length();
             let t0 = tension;
             let base = t0 + g.buoyed_weight * g.height;
+            free += g.buoyed_weight * g.height;
             let mut t1 = base;
             let mut q = g.normal_force(t0);
             if sigma != 0.0 && mu > 0.0 {
@@ -561,7 +569,14 @@ impl SoftStringModel {
                 torque += mu * q * g.radius * ds;
             }
             let geom = self.nodes[i + 1];
-            apply_points(i + 1, &mut tension, &mut torque, g.tangent_top, mu);
+            apply_points(
+                i + 1,
+                &mut tension,
+                &mut torque,
+                &mut free,
+                g.tangent_top,
+                mu,
+            );
             loads.push(SegmentLoad {
                 s0: g.s0,
                 s1: g.s1,
@@ -577,6 +592,7 @@ impl SoftStringModel {
             wob,
             nodes,
             segments: loads,
+            free_weight: free,
         }
     }
 }
@@ -849,6 +865,9 @@ mod tests {
             let tol = if h > 5.0 { 1e-5 } else { 1e-6 };
             assert_relative_eq!(r.tension_at(lh + lb), t_kop, max_relative = tol);
             assert_relative_eq!(r.hook_load(), want_hook, max_relative = tol);
+            // Hanging free: the buoyed weight over the vertical height, lv + R (the
+            // horizontal part, AOT included, adds none), whatever the friction and mesh.
+            assert_relative_eq!(r.free_weight, w * (lv + r_curve), max_relative = 1e-9);
             // q_N in the build: T̄/R − w sin θ̄ on the element about θ = 45°.
             let g = r.segments[r.segment_at(lh + 0.5 * lb)];
             let s_m = 0.5 * (g.s0 + g.s1);
