@@ -18,3 +18,4 @@ pub mod render;
 pub mod router;
 pub mod server;
 pub mod state;
+pub mod station_json;

@@ -14,6 +14,7 @@ use super::cache::Cached;
 use super::error::ApiError;
 use super::negotiate::Repr;
 use super::state::App;
+use super::station_json;
 
 /// A cached or fresh reply as an HTTP response.
 pub fn reply(c: Cached) -> Response {
@@ -50,6 +51,14 @@ pub fn json_bytes(value: &impl serde::Serialize, capacity: usize) -> Vec<u8> {
         Ok(()) => out,
         Err(_) => Vec::new(),
     }
+}
+
+/// JSON bytes of a profile reply: the station table written by [`station_json`], the
+/// rest by serde (the same bytes as [`json_bytes`], in less time).
+pub fn profile_json(mut reply: crate::http::dto::ResponseBody) -> Vec<u8> {
+    let stations = std::mem::take(&mut reply.stations);
+    // ~370 bytes per station (more with the time-domain fields).
+    station_json::with_stations(&reply, &stations, 4096 + 512 * stations.len())
 }
 
 /// A reply body in the chosen representation.

@@ -131,8 +131,7 @@ pub async fn post_response(
                     reply.weight_transfer = Some(convert::weight_transfer(t, s, mu, units));
                     reply.inputs.transfer = Some(convert::transfer_echo(wire, mu));
                 }
-                // ~370 bytes per station.
-                super::json_bytes(&reply, 4096 + 512 * profile.stations.len())
+                super::profile_json(reply)
             },
             || render::profile_csv(&valid, &profile, sys),
             || render::profile_svg(&valid, &profile, sys),
@@ -174,10 +173,9 @@ async fn time_domain(
         Ok(body(
             repr,
             || {
-                super::json_bytes(
-                    &convert::time_response_body(&valid, &tp, &opts, compare, units),
-                    4096 + 1024 * tp.profile.stations.len(),
-                )
+                super::profile_json(convert::time_response_body(
+                    &valid, &tp, &opts, compare, units,
+                ))
             },
             || render::time_profile_csv(&valid, &tp, sys),
             || render::time_profile_svg(&valid, &tp, sys),

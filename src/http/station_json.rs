@@ -1,0 +1,154 @@
+//! Station tables written straight to JSON.
+//!
+//! A profile reply is mostly its stations (about 370 bytes each, 400+ on the baseline),
+//! and serde_json escapes every field name of every station as it writes it: that was
+//! more of a reply's cost than formatting its numbers. This writes the same bytes as the
+//! derived `Serialize` of [`Station`] (the tests compare them), with the names as
+//! literals and the numbers through serde_json's own formatter.
+
+use serde::Serialize;
+use serde_json::ser::{CompactFormatter, Formatter};
+
+use super::dto::{Side, Station};
+
+/// The JSON array of `stations`, byte for byte what `serde_json::to_vec` writes.
+pub fn write(out: &mut Vec<u8>, stations: &[Station]) {
+    out.push(b'[');
+    for (i, s) in stations.iter().enumerate() {
+        if i > 0 {
+            out.push(b',');
+        }
+        station(out, s);
+    }
+    out.push(b']');
+}
+
+fn station(out: &mut Vec<u8>, s: &Station) {
+    number(out, b"{\"distance_from_bit\":", s.distance_from_bit);
+    number(out, b",\"distance_from_tool\":", s.distance_from_tool);
+    out.extend_from_slice(b",\"component\":");
+    // Names are the one free text: serde_json escapes them.
+    if serde_json::to_writer(&mut *out, &s.component).is_err() {
+        out.extend_from_slice(b"\"\"");
+    }
+    match s.side {
+        Some(Side::Below) => out.extend_from_slice(b",\"side\":\"below\""),
+        Some(Side::Above) => out.extend_from_slice(b",\"side\":\"above\""),
+        None => {}
+    }
+    number(out, b",\"displacement\":", s.displacement);
+    number(out, b",\"phase\":", s.phase);
+    number(out, b",\"velocity\":", s.velocity);
+    number(out, b",\"acceleration\":", s.acceleration);
+    number(out, b",\"acceleration_g\":", s.acceleration_g);
+    number(out, b",\"axial_force\":", s.axial_force);
+    optional(out, b",\"static_tension\":", s.static_tension);
+    optional(out, b",\"normal_force\":", s.normal_force);
+    optional(out, b",\"peak_displacement\":", s.peak_displacement);
+    optional(out, b",\"mean_displacement\":", s.mean_displacement);
+    optional(out, b",\"peak_velocity\":", s.peak_velocity);
+    out.push(b'}');
+}
+
+/// `key` then `v` as serde_json writes an f64 (`null` unless finite).
+fn number(out: &mut Vec<u8>, key: &[u8], v: f64) {
+    out.extend_from_slice(key);
+    if v.is_finite() {
+        // Writing to a Vec cannot fail.
+        let _ = CompactFormatter.write_f64(out, v);
+    } else {
+        out.extend_from_slice(b"null");
+    }
+}
+
+/// A `skip_serializing_if = "Option::is_none"` field.
+fn optional(out: &mut Vec<u8>, key: &[u8], v: Option<f64>) {
+    if let Some(v) = v {
+        number(out, key, v);
+    }
+}
+
+/// `value` as JSON, where the first `"stations":[]` it writes (the caller emptied that
+/// field) is filled with `stations` by [`write`]: the derived serialisation for
+/// everything else, the fast one for the table. `capacity` pre-sizes the buffer.
+pub fn with_stations(value: &impl Serialize, stations: &[Station], capacity: usize) -> Vec<u8> {
+    const EMPTY: &[u8] = b"\"stations\":[]";
+    let mut head = Vec::with_capacity(capacity);
+    if serde_json::to_writer(&mut head, value).is_err() {
+        return Vec::new();
+    }
+    let Some(at) = head.windows(EMPTY.len()).position(|w| w == EMPTY) else {
+        // No table to fill (a caller's bug): the value as it is.
+        return head;
+    };
+    let split = at + EMPTY.len() - 2;
+    let mut out = Vec::with_capacity(capacity.max(head.len() + 400 * stations.len()));
+    out.extend_from_slice(&head[..split]);
+    write(&mut out, stations);
+    out.extend_from_slice(&head[split + 2..]);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn station(k: usize) -> Station {
+        let f = k as f64;
+        Station {
+            distance_from_bit: 10.0 * f + 0.1,
+            distance_from_tool: -754.8249999999999 + 10.0 * f,
+            component: [
+                "2 x NMDC",
+                "a \"quoted\" name\\ with\ttab",
+                "Bohrstange ÄÖÜ ✓",
+            ][k % 3]
+                .into(),
+            side: [None, Some(Side::Below), Some(Side::Above)][k % 3],
+            displacement: 0.0025220498980711515 / (1.0 + f),
+            phase: -148.57442512115105 + f,
+            velocity: 0.3010836304071542,
+            acceleration: 35.94352061332388 * 1e-300,
+            acceleration_g: 3.665_219_072_091_272e21,
+            axial_force: if k == 4 { f64::NAN } else { 38754.57596550499 },
+            static_tension: k.is_multiple_of(2).then_some(-2077.5018720731464),
+            normal_force: (k % 3 != 1).then_some(0.0),
+            peak_displacement: (k == 5).then_some(1e-7),
+            mean_displacement: (k == 5).then_some(-0.0),
+            peak_velocity: (k == 5).then_some(f64::INFINITY),
+        }
+    }
+
+    #[test]
+    fn the_table_is_the_derived_serialisation_byte_for_byte() {
+        for n in [0, 1, 7] {
+            let stations: Vec<Station> = (0..n).map(station).collect();
+            let mut fast = Vec::new();
+            write(&mut fast, &stations);
+            let derived = serde_json::to_vec(&stations).unwrap();
+            assert_eq!(
+                String::from_utf8(fast).unwrap(),
+                String::from_utf8(derived).unwrap()
+            );
+        }
+    }
+
+    #[derive(Serialize)]
+    struct Reply {
+        model: &'static str,
+        stations: Vec<Station>,
+        note: &'static str,
+    }
+
+    #[test]
+    fn the_table_is_spliced_where_the_emptied_field_was() {
+        let stations: Vec<Station> = (0..4).map(station).collect();
+        let reply = |stations: Vec<Station>| Reply {
+            model: "wave",
+            stations,
+            note: "\"stations\":[] in a later string stays",
+        };
+        let fast = with_stations(&reply(Vec::new()), &stations, 0);
+        assert_eq!(fast, serde_json::to_vec(&reply(stations)).unwrap());
+    }
+}
