@@ -379,10 +379,87 @@ pub fn undamped_entries_at(stiff: f64, z: f64) -> (f64, f64, usize, f64) {
     (zs * c, -zs, j0, s)
 }
 
+/// Slopes of [`undamped_entries_at`] in z, `(dk11/dz, dk12/dz, cot z)`, from its
+/// entries `k11 = s z cot z`, `k12 = −s z csc z` (`s = EA/h`); for Newton steps on the
+/// natural frequencies, so a few digits would do, but these are good to ~1e-11.
+pub fn undamped_slopes(stiff: f64, z: f64, k11: f64, k12: f64) -> (f64, f64, f64) {
+    let cot = k11 / (stiff * z);
+    if z < 0.01 {
+        // The closed forms cancel like 1/z²: the series of z cot z and z csc z.
+        let z2 = z * z;
+        let d11 = -stiff * z * (2.0 / 3.0 + z2 * (4.0 / 45.0 + z2 * (4.0 / 315.0)));
+        let d12 = -stiff * z * (1.0 / 3.0 + z2 * (7.0 / 90.0 + z2 * (31.0 / 2520.0)));
+        return (d11, d12, cot);
+    }
+    (
+        (k11 - k12 * k12 / stiff) / z,
+        k12 / z * (1.0 - k11 / stiff),
+        cot,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn undamped_slopes_are_the_derivatives_of_the_entries() {
+        let stiff = 7e8 / 3.0;
+        // d(z cot z)/dz and d(z csc z)/dz: from sin and cos where that is accurate, else
+        // from four more terms of the series than the code uses.
+        let reference = |z: f64| -> (f64, f64) {
+            if z >= 0.05 {
+                let (s, c) = z.sin_cos();
+                (c / s - z / (s * s), (s - z * c) / (s * s))
+            } else {
+                let z2 = z * z;
+                let cot = [
+                    -2.0 / 3.0,
+                    -4.0 / 45.0,
+                    -4.0 / 315.0,
+                    -8.0 / 4725.0,
+                    -4.0 / 18711.0,
+                ];
+                let csc = [
+                    1.0 / 3.0,
+                    7.0 / 90.0,
+                    31.0 / 2520.0,
+                    127.0 / 75600.0,
+                    73.0 / 342144.0,
+                ];
+                let series = |a: &[f64]| z * a.iter().rev().fold(0.0, |acc, &c| acc * z2 + c);
+                (series(&cot), series(&csc))
+            }
+        };
+        for z in [
+            1e-9, 1e-4, 0.0099, 0.01, 0.02, 0.1, 0.3, 0.7, 2.0, 3.0, 4.5, 9.0,
+        ] {
+            let (k11, k12, _, _) = undamped_entries_at(stiff, z);
+            let (d11, d12, cot) = undamped_slopes(stiff, z, k11, k12);
+            let (r11, r12) = reference(z);
+            assert_relative_eq!(d11, stiff * r11, max_relative = 1e-9);
+            assert_relative_eq!(d12, -stiff * r12, max_relative = 1e-9);
+            assert_relative_eq!(cot, 1.0 / z.tan(), max_relative = 1e-9);
+            if z > 0.5 {
+                // And against central differences of the entries themselves.
+                let h = 1e-6 * z;
+                let (p, m) = (
+                    undamped_entries_at(stiff, z + h),
+                    undamped_entries_at(stiff, z - h),
+                );
+                let scale = stiff * z * (1.0 + cot.abs());
+                assert!(
+                    (d11 - (p.0 - m.0) / (2.0 * h)).abs() <= 1e-6 * scale,
+                    "z {z}"
+                );
+                assert!(
+                    (d12 - (p.1 - m.1) / (2.0 * h)).abs() <= 1e-6 * scale,
+                    "z {z}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn static_limit_is_the_bar_stiffness() {

@@ -3,80 +3,18 @@
 //! number of natural frequencies below ω is `J(ω) = Σ J₀(elements) + s{K(ω)}`, the
 //! clamped–clamped modes of the elements plus the negative pivots of the dynamic
 //! stiffness. Counting, not sign-change hunting, so no root is missed; each root is then
-//! bisected to a relative width of 1e-12. One exact element per uniform piece is exact,
-//! so the count costs O(components), whatever the length.
+//! found by Newton's method on the pole-free determinant, every step counted, to about
+//! 1e-11 relative (about four evaluations a root). One exact element per uniform piece
+//! is exact, so the count costs O(components), whatever the length.
 
 use super::case::{Case, End, Excitation};
 use super::chain::{Chain, Link, ToolAs};
-use super::element::undamped_entries_at;
-use super::tridiag::{LogProduct, inertia};
+use super::element::{undamped_entries_at, undamped_slopes};
+use super::tridiag::inertia_slope;
 use num_complex::Complex64 as C;
 
-/// Relative width to which each natural frequency is bisected.
+/// Relative step (or bracket width) at which a natural frequency's search stops.
 const ROOT_TOLERANCE: f64 = 1e-12;
-
-/// Brent's method (zeroin) for a sign change of `f` on [a, b], to relative `tol`.
-fn brent(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> f64 {
-    let (mut fa, mut fb) = (f(a), f(b));
-    let (mut c, mut fc) = (a, fa);
-    let mut d = b - a;
-    let mut e = d;
-    for _ in 0..200 {
-        if fb.signum() == fc.signum() {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
-        }
-        if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
-        }
-        let t = 2.0 * f64::EPSILON * b.abs() + 0.5 * tol * b.abs();
-        let m = 0.5 * (c - b);
-        if m.abs() <= t || fb == 0.0 {
-            return b;
-        }
-        if e.abs() >= t && fa.abs() > fb.abs() {
-            let s = fb / fa;
-            let (mut p, mut q);
-            // Secant step when only two points are known (a and c coincide).
-            if (a - c).abs() <= f64::EPSILON * a.abs().max(c.abs()) {
-                p = 2.0 * m * s;
-                q = 1.0 - s;
-            } else {
-                let qa = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0));
-                q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if p > 0.0 {
-                q = -q;
-            } else {
-                p = -p;
-            }
-            if 2.0 * p < (3.0 * m * q - (t * q).abs()).min((e * q).abs()) {
-                e = d;
-                d = p / q;
-            } else {
-                d = m;
-                e = m;
-            }
-        } else {
-            d = m;
-            e = m;
-        }
-        a = b;
-        fa = fb;
-        b += if d.abs() > t { d } else { t.copysign(m) };
-        fb = f(b);
-    }
-    b
-}
 
 /// Natural frequencies and, on request, mode shapes.
 #[derive(Debug, Clone)]
@@ -96,16 +34,49 @@ pub struct ModeCounter {
     transit: Vec<f64>,
     /// `EA/h` of each bar link, 0 for springs.
     stiffness: Vec<f64>,
-    /// The last few evaluations: bracket ends are asked for their count, then their
-    /// determinant, then again by Brent's method; each costs a sine per element.
+    /// The last few evaluations: a bracket end is asked for its count, then again by
+    /// the refinement; each costs a sine per element.
     memo: std::cell::RefCell<Memo>,
+    /// The matrix of an evaluation, kept between them.
+    scratch: std::cell::RefCell<Vec<f64>>,
 }
 
-/// A small ring of `(ω, inertia(ω))`.
+/// One evaluation of the count at ω, with the slope of `D = det K × Π sin(k_e h_e)`:
+/// the reduced dynamic stiffness's determinant with its element poles removed, smooth
+/// in ω, whose zeros are the natural frequencies.
+#[derive(Debug, Clone, Copy)]
+struct Count {
+    /// J(ω): natural frequencies strictly below ω.
+    below: usize,
+    /// d ln|D| / dω = D'/D: Newton's step to the nearest root of D is −1/slope.
+    slope: f64,
+}
+
+/// A small ring of `(ω, count at ω)`.
 #[derive(Default)]
 struct Memo {
-    entries: [(f64, (usize, f64, f64)); 6],
+    entries: [(f64, Option<Count>); 6],
     next: usize,
+}
+
+/// A bound on one root: ω and J(ω).
+type Bound = (f64, usize);
+
+/// Record that J(ω) = j: ω bounds every root above j from below, and roots 1..=j from
+/// above.
+fn tighten(w: f64, j: usize, lower: &mut [Bound], upper: &mut [Bound]) {
+    for u in upper.iter_mut().take(j + 1).skip(1) {
+        if w < u.0 {
+            *u = (w, j);
+        }
+    }
+    for l in lower.iter_mut().skip(j + 1) {
+        if l.0 < w {
+            *l = (w, j);
+        } else {
+            break;
+        }
+    }
 }
 
 impl ModeCounter {
@@ -135,42 +106,39 @@ impl ModeCounter {
             top: case.top,
             transit,
             stiffness,
-            memo: std::cell::RefCell::new(Memo {
-                entries: [(f64::NAN, (0, 0.0, 0.0)); 6],
-                next: 0,
-            }),
+            memo: std::cell::RefCell::new(Memo::default()),
+            scratch: std::cell::RefCell::new(Vec::new()),
         }
     }
 
     /// Number of natural frequencies strictly below `omega` (rad/s, > 0).
     pub fn count_below(&self, omega: f64) -> usize {
-        self.inertia(omega).0
+        self.inertia(omega).below
     }
 
-    /// `(J(ω), sign of D(ω), ln |D(ω)|)` of the reduced dynamic stiffness, with
-    /// `D = det K × Π sin(k_e h_e)`: the determinant with its element poles removed.
-    /// On an element's pole itself (entries infinite) the count is taken just below it,
-    /// which counts the same roots "strictly below ω" unless one lies within 1e-9 of it.
-    fn inertia(&self, omega: f64) -> (usize, f64, f64) {
+    /// The count at ω with D, its sign and its slope (see [`Count`]). On an element's
+    /// pole itself (entries infinite) the count is taken just below it, which counts
+    /// the same roots "strictly below ω" unless one lies within 1e-9 of it.
+    fn inertia(&self, omega: f64) -> Count {
         let bits = omega.to_bits();
-        if let Some(&(_, hit)) = self
+        if let Some((_, Some(hit))) = self
             .memo
             .borrow()
             .entries
             .iter()
             .find(|(w, _)| w.to_bits() == bits)
         {
-            return hit;
+            return *hit;
         }
         let value = self.inertia_uncached(omega);
         let mut memo = self.memo.borrow_mut();
         let slot = memo.next;
-        memo.entries[slot] = (omega, value);
+        memo.entries[slot] = (omega, Some(value));
         memo.next = (slot + 1) % memo.entries.len();
         value
     }
 
-    fn inertia_uncached(&self, omega: f64) -> (usize, f64, f64) {
+    fn inertia_uncached(&self, omega: f64) -> Count {
         // Just below a pole, the entries are large but finite (even should the point
         // land near another element's pole: it is not on it).
         self.inertia_at(omega, true)
@@ -178,58 +146,60 @@ impl ModeCounter {
             .expect("unguarded counts always answer")
     }
 
-    /// The inertia at ω; with `guard`, None when ω is within 5e-10 of an element's pole.
-    fn inertia_at(&self, omega: f64, guard: bool) -> Option<(usize, f64, f64)> {
+    /// The count at ω; with `guard`, None when ω is within 5e-10 of an element's pole.
+    fn inertia_at(&self, omega: f64, guard: bool) -> Option<Count> {
         let nodes = &self.chain.nodes;
         let n = nodes.len();
-        // Strings have a few dozen pieces: keep the matrix on the stack then.
-        const STACK: usize = 64;
-        let (mut d_stack, mut e_stack) = ([0.0; STACK], [0.0; STACK]);
-        let (mut d_heap, mut e_heap) = (Vec::new(), Vec::new());
-        let (d, e): (&mut [f64], &mut [f64]) = if n <= STACK {
-            (&mut d_stack[..n], &mut e_stack[..n.saturating_sub(1)])
-        } else {
-            d_heap.resize(n, 0.0);
-            e_heap.resize(n.saturating_sub(1), 0.0);
-            (&mut d_heap, &mut e_heap)
-        };
+        // The diagonal and off-diagonal, and their derivatives in ω.
+        let mut scratch = self.scratch.borrow_mut();
+        scratch.clear();
+        scratch.resize(4 * n, 0.0);
+        let (d, rest) = scratch.split_at_mut(n);
+        let (e, rest) = rest.split_at_mut(n);
+        let (dd, de) = rest.split_at_mut(n);
         let mut j0 = 0;
         let w2 = omega * omega;
-        // Π sin(k_e h_e), as sign and log: det K carries a simple pole at each element's
-        // clamped–clamped frequency, so det K × Π sin is smooth there (see `refine`).
-        let (mut sin_sign, mut sin_abs) = (1.0f64, LogProduct::default());
+        // Π sin(k_e h_e): det K carries a simple pole at each element's clamped–clamped
+        // frequency, so det K × Π sin is smooth there (see `root`).
+        let mut sin_slope = 0.0;
         for (i, link) in self.chain.links.iter().enumerate() {
-            let (k11, k12) = match *link {
+            let (k11, k12, dk11, dk12) = match *link {
                 Link::Bar(_) => {
-                    let z = omega * self.transit[i];
+                    let tau = self.transit[i];
+                    let z = omega * tau;
                     let (k11, k12, j, sin) = undamped_entries_at(self.stiffness[i], z);
                     // |sin z| = |z − jπ| to first order.
                     if guard && z > 0.5 && sin.abs() < 0.5e-9 * z {
                         return None;
                     }
                     j0 += j;
-                    if sin < 0.0 {
-                        sin_sign = -sin_sign;
-                    }
-                    sin_abs.push(sin.abs());
-                    (k11, k12)
+                    let (s11, s12, cot) = undamped_slopes(self.stiffness[i], z, k11, k12);
+                    sin_slope += tau * cot;
+                    (k11, k12, tau * s11, tau * s12)
                 }
-                Link::Spring { k, .. } => (k, -k),
+                Link::Spring { k, .. } => (k, -k, 0.0, 0.0),
                 Link::Jump { .. } => unreachable!("modes use the tool's body"),
             };
             d[i] += k11;
             d[i + 1] += k11;
             e[i] += k12;
+            dd[i] += dk11;
+            dd[i + 1] += dk11;
+            de[i] += dk12;
         }
         for (i, node) in nodes.iter().enumerate() {
             d[i] -= w2 * node.mass;
+            dd[i] -= 2.0 * omega * node.mass;
         }
         let mut lo = 0;
         let mut hi = n;
         for (end, idx) in [(self.bit, 0), (self.top, n - 1)] {
             match end {
                 End::Free => {}
-                End::MassSpring { stiffness, mass } => d[idx] += stiffness - w2 * mass,
+                End::MassSpring { stiffness, mass } => {
+                    d[idx] += stiffness - w2 * mass;
+                    dd[idx] -= 2.0 * omega * mass;
+                }
                 End::Fixed => {
                     if idx == 0 {
                         lo = 1;
@@ -239,73 +209,104 @@ impl ModeCounter {
                 }
             }
         }
-        let sin_log = sin_abs.ln();
         if lo >= hi {
-            return Some((j0, sin_sign, sin_log));
+            return Some(Count {
+                below: j0,
+                slope: sin_slope,
+            });
         }
-        let (neg, sign, log) = inertia(&d[lo..hi], &e[lo..hi.saturating_sub(1).max(lo)]);
-        Some((j0 + neg, sign * sin_sign, log + sin_log))
+        let off = hi.saturating_sub(1).max(lo);
+        let (neg, slope) = inertia_slope(&d[lo..hi], &e[lo..off], &dd[lo..hi], &de[lo..off]);
+        Some(Count {
+            below: j0 + neg,
+            slope: slope + sin_slope,
+        })
     }
 
-    /// Element clamped–clamped frequencies (the poles of det K) inside (lo, hi), rad/s.
-    fn poles_between(&self, lo: f64, hi: f64) -> Vec<f64> {
-        let mut out = Vec::new();
-        for link in &self.chain.links {
-            if let Link::Bar(b) = link {
-                let step = std::f64::consts::PI * (b.ea / b.m).sqrt() / b.h;
-                let mut j = (lo / step).floor() + 1.0;
-                while j * step < hi {
-                    out.push(j * step);
-                    j += 1.0;
-                }
+    /// Natural frequency `n` (1-based, rad/s) by Newton's method on D from `start`,
+    /// safeguarded by the counts: every evaluation counts the roots below it, which
+    /// tightens the bracket of this root and of the later ones (`lower`, `upper`: each
+    /// root's best bounds with their counts). A Newton step that leaves the bracket, or
+    /// is not under half the step before the last, gives way to a step of `gap` (the
+    /// expected spacing, doubling) from the side it was on, or to bisection once the
+    /// bracket is narrower. D is smooth across the element poles and its zeros are the
+    /// natural frequencies, so a converged step inside a bracket that holds this root
+    /// alone (counts n − 1 and n at its ends) is this root; else the counts on both
+    /// sides of it decide.
+    fn root(
+        &self,
+        n: usize,
+        start: f64,
+        mut gap: f64,
+        lower: &mut [Bound],
+        upper: &mut [Bound],
+    ) -> f64 {
+        let tol = ROOT_TOLERANCE;
+        let rigid = self.rigid_body();
+        let count = |w: f64, lower: &mut [Bound], upper: &mut [Bound]| {
+            let c = self.inertia(w);
+            tighten(w, c.below, lower, upper);
+            c
+        };
+        let mut w = start;
+        // The last two Newton steps: one that is not under half the one before the
+        // last means Newton is not converging here.
+        let mut steps = [f64::INFINITY; 2];
+        for _ in 0..400 {
+            if !(w > lower[n].0 && w < upper[n].0) {
+                w = 0.5 * (lower[n].0 + upper[n].0);
+                steps = [f64::INFINITY; 2];
             }
-        }
-        out.sort_by(f64::total_cmp);
-        out
-    }
-
-    /// Refine the single natural frequency in (lo, hi) (J(lo) = n − 1, J(hi) = n):
-    /// step over the poles of det K with counts, then Brent's method on
-    /// `D = det K × Π sin(k_e h_e)`, which changes sign once on the pole-free bracket
-    /// that is left and, unlike det K, stays smooth up to its ends (which may sit just
-    /// above a pole): superlinear steps instead of bisection near the poles.
-    fn refine(&self, n: usize, mut lo: f64, mut hi: f64) -> f64 {
-        for p in self.poles_between(lo, hi) {
-            if p <= lo || p >= hi {
+            let c = count(w, lower, upper);
+            let ((lo, j_lo), (hi, j_hi)) = (lower[n], upper[n]);
+            if hi - lo <= tol * hi {
+                return 0.5 * (lo + hi);
+            }
+            let newton = w - 1.0 / c.slope;
+            let step = newton - w;
+            // (Near 0, D of a string free at both ends has the rigid-body zero.)
+            let usable =
+                (lo > 0.0 || !rigid) && newton > lo && newton < hi && step.abs() <= 0.5 * steps[0];
+            if !usable {
+                let half = 0.5 * (hi - lo);
+                w = if c.below < n {
+                    lo + gap.min(half)
+                } else {
+                    hi - gap.min(half)
+                };
+                gap *= 2.0;
+                steps = [f64::INFINITY; 2];
                 continue;
             }
-            // Just above the pole, outside the zone `inertia` moves below it (where the
-            // sign of D would be the one below the pole): is the root already passed?
-            let q = p * (1.0 + 2e-9);
-            if self.count_below(q) >= n {
-                hi = p;
-                break;
-            }
-            lo = q;
-        }
-        let det = |w: f64| {
-            let (_, sign, log) = self.inertia(w);
-            (sign, log)
-        };
-        let (s_lo, l_lo) = det(lo);
-        let (s_hi, _) = det(hi);
-        if s_lo.is_sign_positive() == s_hi.is_sign_positive() {
-            // No sign change to chase (a root on a pole): bisect on counts instead.
-            while hi - lo > ROOT_TOLERANCE * hi {
-                let mid = 0.5 * (lo + hi);
-                if self.count_below(mid) >= n {
-                    hi = mid;
-                } else {
-                    lo = mid;
+            // Newton's error after this step is about K step², with K from the last
+            // two steps (step ≈ K × previous step²), or is taken as the step itself.
+            let k = step.abs() / (steps[1] * steps[1]);
+            let after = if steps[1].is_finite() {
+                k * step * step
+            } else {
+                step.abs()
+            };
+            steps = [steps[1], step.abs()];
+            if after <= 0.1 * tol * newton || step.abs() <= tol * newton {
+                if j_lo + 1 == n && j_hi == n {
+                    return newton;
                 }
+                // A root, but which? Count just below and just above it.
+                let below = count(newton * (1.0 - tol), lower, upper).below;
+                let above = count(newton * (1.0 + tol), lower, upper).below;
+                if below + 1 == n && above == n {
+                    return newton;
+                }
+                w = 0.5 * (lower[n].0 + upper[n].0);
+                steps = [f64::INFINITY; 2];
+                continue;
             }
-            return 0.5 * (lo + hi);
+            // Where the bracket is not yet closed on the side Newton moves to, aim a
+            // little past the root, so that the next count closes it.
+            let open = if step > 0.0 { j_hi != n } else { j_lo + 1 != n };
+            w = if open { newton + 0.05 * step } else { newton };
         }
-        let f = |w: f64| {
-            let (s, l) = det(w);
-            s * (l - l_lo).clamp(-700.0, 700.0).exp()
-        };
-        brent(f, lo, hi, ROOT_TOLERANCE)
+        0.5 * (lower[n].0 + upper[n].0)
     }
 
     /// Whether neither end holds the string, so a rigid-body mode exists at 0 Hz.
@@ -324,63 +325,25 @@ impl ModeCounter {
             out.push(0.0);
         }
         let first = usize::from(rigid);
-        // Brackets shared between roots: for root n (1-based), any ω with J(ω) < n is a
-        // lower bound and any with J(ω) ≥ n an upper bound.
-        let mut lower = vec![0.0f64; total + 1];
-        let mut upper = vec![w_max; total + 1];
-        // Count at ω and tighten every root's bracket the count informs.
-        let probe = |w: f64, lower: &mut [f64], upper: &mut [f64]| {
-            let j = self.count_below(w);
-            for u in upper.iter_mut().take(j + 1).skip(1) {
-                *u = u.min(w);
-            }
-            for l in lower.iter_mut().skip(j + 1) {
-                if *l < w {
-                    *l = w;
-                } else {
-                    break;
-                }
-            }
-            j
-        };
+        // Bounds shared between roots: for root n (1-based), any ω with J(ω) < n is a
+        // lower bound and any with J(ω) ≥ n an upper one. J(0⁺) counts the rigid mode.
+        let mut lower = vec![(0.0f64, first); total + 1];
+        let mut upper = vec![(w_max, total); total + 1];
         for n in first + 1..=total {
-            // Natural frequencies of a string are nearly evenly spaced: bracket the next
-            // one tightly around the last spacing, so that Brent's method starts close.
-            let found = &out[first..];
-            if let [.., a, b] = found {
-                let (prev, spacing) = (two_pi * b, two_pi * (b - a));
-                for w in [prev + 0.93 * spacing, prev + 1.07 * spacing] {
-                    if w > lower[n] && w < upper[n] {
-                        probe(w, &mut lower, &mut upper);
-                    }
+            // Natural frequencies of a string are nearly evenly spaced: start one
+            // spacing above the last.
+            let (start, gap) = match &out[first..] {
+                [.., a, b] => (two_pi * (2.0 * b - a), two_pi * (b - a)),
+                // Between a fixed–free (3×) and a fixed–fixed or free–free (2×) string.
+                [b] => (2.5 * two_pi * b, two_pi * b),
+                // As if evenly spaced from 0 to ω_max.
+                [] => {
+                    let gap = w_max / total as f64;
+                    ((n as f64 - 0.5) * gap, gap)
                 }
-            }
-            let (mut lo, mut hi) = (lower[n], upper[n]);
-            // J at the bracket ends (J(0⁺) counts the rigid-body mode).
-            let mut j_lo = if lo > 0.0 {
-                self.count_below(lo)
-            } else {
-                usize::from(rigid)
             };
-            let mut j_hi = self.count_below(hi);
-            while hi - lo > ROOT_TOLERANCE * hi {
-                // Isolated, away from the rigid-body zero of det K: finish with Brent.
-                if j_lo == n - 1 && j_hi == n && lo > 0.0 {
-                    lo = self.refine(n, lo, hi);
-                    hi = lo;
-                    break;
-                }
-                let mid = 0.5 * (lo + hi);
-                let j = probe(mid, &mut lower, &mut upper);
-                if j >= n {
-                    hi = mid;
-                    j_hi = j;
-                } else {
-                    lo = mid;
-                    j_lo = j;
-                }
-            }
-            out.push(0.5 * (lo + hi) / two_pi);
+            let w = self.root(n, start, gap, &mut lower, &mut upper);
+            out.push(w / two_pi);
         }
         Modes {
             frequencies: out,
@@ -520,7 +483,7 @@ mod tests {
     }
 
     #[test]
-    fn brent_refinement_agrees_with_plain_bisection() {
+    fn newton_refinement_agrees_with_plain_bisection() {
         for excitation in [Excitation::Displacement, Excitation::Force] {
             let case = baseline().validate().unwrap();
             let counter = ModeCounter::new(&case, excitation);
@@ -529,7 +492,7 @@ mod tests {
             assert_eq!(fast.len(), slow.len());
             for (i, (a, b)) in fast.iter().zip(&slow).enumerate() {
                 assert!(
-                    (a - b).abs() <= 1e-10 * b,
+                    (a - b).abs() <= 1e-11 * b,
                     "{excitation:?} mode {}: {a} vs {b}",
                     i + 1
                 );

@@ -1298,3 +1298,54 @@ fn natural_frequencies_on_element_poles_are_found_once() {
     );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The Newton refinement of the natural frequencies against plain bisection on the
+/// count (slow, but it only trusts Sylvester's law) on random strings with random ends
+/// and both excitation modes, 30 modes or more each: the same roots, none missed or
+/// found twice, to 1e-10 relative.
+#[test]
+fn newton_natural_frequencies_agree_with_count_bisection_on_random_strings() {
+    let shape = Shape {
+        count: (1, 8),
+        length: (0.3, 900.0),
+        frequency: (5.0, 30.0),
+    };
+    let mut checked = 0;
+    for seed in 4000..4040u64 {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let spec = random_spec(&mut rng, shape);
+        let case = validated(seed, &spec);
+        let excitation = if rng.random_bool(0.5) {
+            Excitation::Displacement
+        } else {
+            Excitation::Force
+        };
+        let counter = ModeCounter::new(&case, excitation);
+        let f_max = 40.0;
+        let w_max = 2.0 * std::f64::consts::PI * f_max;
+        let got = counter.frequencies_below(f_max).frequencies;
+        let total = counter.count_below(w_max);
+        assert_eq!(got.len(), total, "seed {seed}: {got:?}");
+        let first = usize::from(counter.rigid_body());
+        for n in first + 1..=total {
+            let (mut lo, mut hi) = (0.0, w_max);
+            while hi - lo > 1e-13 * hi {
+                let mid = 0.5 * (lo + hi);
+                if counter.count_below(mid) >= n {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            let want = 0.5 * (lo + hi) / (2.0 * std::f64::consts::PI);
+            let f = got[n - 1];
+            assert!(
+                (f - want).abs() <= 1e-10 * want,
+                "seed {seed}, mode {n}: Newton {f} Hz, bisection {want} Hz"
+            );
+            checked += 1;
+        }
+    }
+    eprintln!("{checked} modes checked against count bisection");
+    assert!(checked > 1000, "only {checked} modes checked");
+}

@@ -147,72 +147,33 @@ pub fn solve_complex_with(
     b.iter().all(|x| x.is_finite())
 }
 
-/// `(negative eigenvalues, sign of det, ln |det|)` of the real symmetric tridiagonal
-/// matrix with diagonal `d` and off-diagonal `e`, from its LDLᵀ pivots.
-pub fn inertia(d: &[f64], e: &[f64]) -> (usize, f64, f64) {
+/// The negative eigenvalues of the real symmetric tridiagonal matrix with diagonal `d`
+/// and off-diagonal `e` (`e[i]` couples i and i+1), counted as the negative pivots of
+/// its LDLᵀ factorisation (Sylvester's law of inertia); and, when the entries depend on
+/// a parameter with derivatives `(dd, de)`, the slope of `ln |det|` in it: the pivots'
+/// recurrence `pᵢ = dᵢ − eᵢ₋₁²/pᵢ₋₁` differentiated, `d ln|det| = Σ pᵢ'/pᵢ`.
+pub fn inertia_slope(d: &[f64], e: &[f64], dd: &[f64], de: &[f64]) -> (usize, f64) {
     let mut count = 0;
-    let mut sign = 1.0;
-    let mut det = LogProduct::default();
-    let mut pivot = 1.0;
+    let mut slope = 0.0;
+    let (mut pivot, mut dpivot) = (1.0, 0.0);
     for i in 0..d.len() {
-        let off = if i == 0 { 0.0 } else { e[i - 1] };
+        let (off, doff) = if i == 0 {
+            (0.0, 0.0)
+        } else {
+            (e[i - 1], de[i - 1])
+        };
+        let ratio = off / pivot;
+        dpivot = dd[i] - 2.0 * ratio * doff + ratio * ratio * dpivot;
         pivot = d[i] - off * off / pivot;
         if pivot == 0.0 {
             pivot = -f64::EPSILON * (d[i].abs() + off.abs()).max(f64::MIN_POSITIVE);
         }
         if pivot < 0.0 {
             count += 1;
-            sign = -sign;
         }
-        det.push(pivot.abs());
+        slope += dpivot / pivot;
     }
-    (count, sign, det.ln())
-}
-
-/// `ln Π aᵢ` of positive factors as a running product, folded into a logarithm before it
-/// can leave the range of doubles: one logarithm per ~1e150 instead of one per factor.
-#[derive(Debug, Clone, Copy)]
-pub struct LogProduct {
-    log: f64,
-    product: f64,
-}
-
-impl Default for LogProduct {
-    fn default() -> Self {
-        LogProduct {
-            log: 0.0,
-            product: 1.0,
-        }
-    }
-}
-
-impl LogProduct {
-    /// Multiply by `a > 0`.
-    #[inline]
-    pub fn push(&mut self, a: f64) {
-        const RANGE: std::ops::RangeInclusive<f64> = 1e-150..=1e150;
-        if RANGE.contains(&a) {
-            self.product *= a;
-            if !RANGE.contains(&self.product) {
-                self.log += self.product.ln();
-                self.product = 1.0;
-            }
-        } else {
-            self.log += a.ln();
-        }
-    }
-
-    /// `ln Π aᵢ`.
-    pub fn ln(self) -> f64 {
-        self.log + self.product.ln()
-    }
-}
-
-/// Number of negative eigenvalues of the real symmetric tridiagonal matrix with diagonal
-/// `d` and off-diagonal `e` (`e[i]` couples i and i+1): the negative pivots of its LDLᵀ
-/// factorisation (Sylvester's law of inertia).
-pub fn negative_count(d: &[f64], e: &[f64]) -> usize {
-    inertia(d, e).0
+    (count, slope)
 }
 
 #[cfg(test)]
@@ -307,26 +268,63 @@ mod tests {
     }
 
     #[test]
+    fn inertia_slope_is_the_derivative_of_the_log_determinant() {
+        let mut rng = StdRng::seed_from_u64(11);
+        for n in [1usize, 2, 5, 30] {
+            let v = |rng: &mut StdRng, k: usize| -> Vec<f64> {
+                (0..k).map(|_| rng.random_range(-1.0..1.0)).collect()
+            };
+            let (d0, d1) = (v(&mut rng, n), v(&mut rng, n));
+            let (e0, e1) = (v(&mut rng, n - 1), v(&mut rng, n - 1));
+            let at = |t: f64| -> (Vec<f64>, Vec<f64>) {
+                (
+                    d0.iter().zip(&d1).map(|(a, b)| a + t * b).collect(),
+                    e0.iter().zip(&e1).map(|(a, b)| a + t * b).collect(),
+                )
+            };
+            let (d, e) = at(0.0);
+            let slope = inertia_slope(&d, &e, &d1, &e1).1;
+            let h = 1e-6;
+            let ln = |t: f64| {
+                let (d, e) = at(t);
+                dense(&d, &e).determinant().abs().ln()
+            };
+            let fd = (ln(h) - ln(-h)) / (2.0 * h);
+            assert!(
+                (slope - fd).abs() <= 1e-5 * (1.0 + fd.abs()),
+                "n={n}: {slope} vs {fd}"
+            );
+        }
+    }
+
+    /// The symmetric tridiagonal matrix as a dense one.
+    fn dense(d: &[f64], e: &[f64]) -> DMatrix<f64> {
+        let n = d.len();
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        for i in 0..n {
+            a[(i, i)] = d[i];
+            if i + 1 < n {
+                a[(i + 1, i)] = e[i];
+                a[(i, i + 1)] = e[i];
+            }
+        }
+        a
+    }
+
+    #[test]
     fn negative_count_matches_dense_eigenvalues() {
         let mut rng = StdRng::seed_from_u64(11);
         for n in [1usize, 4, 30] {
             let d: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
             let e: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
-            let mut a = DMatrix::<f64>::zeros(n, n);
-            for i in 0..n {
-                a[(i, i)] = d[i];
-                if i + 1 < n {
-                    a[(i + 1, i)] = e[i];
-                    a[(i, i + 1)] = e[i];
-                }
-            }
-            let want = a
+            let want = dense(&d, &e)
                 .symmetric_eigen()
                 .eigenvalues
                 .iter()
                 .filter(|&&l| l < 0.0)
                 .count();
-            assert_eq!(negative_count(&d, &e), want, "n={n}");
+            let zeros = vec![0.0; n];
+            assert_eq!(inertia_slope(&d, &e, &zeros, &zeros).0, want, "n={n}");
         }
     }
 }
