@@ -323,7 +323,7 @@ const REBUILD_RELATIVE: f64 = 1e-9;
 /// Ratio of element lengths between a mesh and the coarser one that starts it.
 const COARSENING: f64 = 4.0;
 /// Fewest elements a coarse starting mesh may have.
-const MIN_COARSE_ELEMENTS: usize = 40;
+const MIN_COARSE_ELEMENTS: usize = 20;
 /// Picard residual (fraction of δ) below which Newton steps are tried: farther out,
 /// the front where the vibration dies moves too far per step for Newton's linearisation.
 const NEWTON_ZONE: f64 = 0.05;
