@@ -27,10 +27,12 @@ pub fn solve_twisted(dl: &[C], d: &[C], du: &[C], b: &mut [C], work: &mut Vec<C>
         return None;
     }
     let m = n / 2;
-    // work: reciprocal pivots (n), then the eliminated right-hand side (n).
-    work.clear();
-    work.resize(2 * n, C::new(0.0, 0.0));
-    let (inv, y) = work.split_at_mut(n);
+    // work: reciprocal pivots (n), then the eliminated right-hand side (n). Every entry
+    // read below is written first, so what an earlier solve left there is harmless.
+    if work.len() < 2 * n {
+        work.resize(2 * n, C::new(0.0, 0.0));
+    }
+    let (inv, y) = work[..2 * n].split_at_mut(n);
     // Multipliers up to 16 bound the growth of the factors (|L| |U| ≤ 17 max |A| per
     // row), so the solve stays backward stable: a free end's first pivot is about the
     // size of its coupling, which is no reason to pivot.

@@ -291,6 +291,23 @@ pub fn solve(
     opts: &WaveOptions,
     start: Option<&[f64]>,
 ) -> Result<WaveSolution, WaveError> {
+    solve_mesh(case, opts, start, Purpose::Answer)
+}
+
+/// What a solve is for: the answer, whose residual is checked on the whole chain, or a
+/// coarser mesh's start for it, which the finer solve checks anyway.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Purpose {
+    Answer,
+    Start,
+}
+
+fn solve_mesh(
+    case: &Case,
+    opts: &WaveOptions,
+    start: Option<&[f64]>,
+    purpose: Purpose,
+) -> Result<WaveSolution, WaveError> {
     let chain = Chain::build(case, opts.element_length, opts.excitation, ToolAs::Source);
     let coarse_h = COARSENING * opts.element_length;
     let nonlinear = opts.damping == DampingMode::SelfConsistent && case.well.friction_factor > 0.0;
@@ -307,14 +324,14 @@ pub fn solve(
             tolerance: opts.tolerance.max(COARSE_TOLERANCE),
             ..*opts
         };
-        let coarse = solve(case, &coarse_opts, None)?;
+        let coarse = solve_mesh(case, &coarse_opts, None, Purpose::Start)?;
         let initial = coarse.linear_at_nodes(&chain);
-        let mut sol = solve_on(case, opts, chain, None, Some(&initial))?;
+        let mut sol = solve_chain(case, opts, chain, None, Some(&initial), purpose)?;
         sol.convergence.coarse_iterations =
             coarse.convergence.iterations + coarse.convergence.coarse_iterations;
         return Ok(sol);
     }
-    solve_on(case, opts, chain, start, None)
+    solve_chain(case, opts, chain, start, None, purpose)
 }
 
 /// Relative change of an element's amplitude below which it is not rebuilt (its
@@ -344,6 +361,17 @@ pub fn solve_on(
     chain: Chain,
     start: Option<&[f64]>,
     initial: Option<&[C]>,
+) -> Result<WaveSolution, WaveError> {
+    solve_chain(case, opts, chain, start, initial, Purpose::Answer)
+}
+
+fn solve_chain(
+    case: &Case,
+    opts: &WaveOptions,
+    chain: Chain,
+    start: Option<&[f64]>,
+    initial: Option<&[C]>,
+    purpose: Purpose,
 ) -> Result<WaveSolution, WaveError> {
     let omega = case.aot.omega();
     let delta = case.aot.delta();
@@ -380,6 +408,7 @@ pub fn solve_on(
         visc,
         omega,
         floor,
+        purpose,
     };
     match initial {
         Some(u0) if self_consistent && u0.len() == u.len() => u.copy_from_slice(u0),
@@ -471,6 +500,7 @@ struct Ctx<'a> {
     visc: f64,
     omega: f64,
     floor: f64,
+    purpose: Purpose,
 }
 
 impl Ctx<'_> {
@@ -570,7 +600,7 @@ impl Ctx<'_> {
         let mut x_next = x.to_vec();
         while iterations < opts.max_iterations {
             if r < opts.tolerance {
-                if self.win.get() == full {
+                if self.win.get() == full || self.purpose == Purpose::Start {
                     break;
                 }
                 // Converged on the window: check the whole chain with one more solve.
@@ -612,7 +642,7 @@ impl Ctx<'_> {
                 std::mem::swap(elements, &mut alt_elements);
             }
         }
-        if self.win.get() != full {
+        if self.win.get() != full && self.purpose == Purpose::Answer {
             // Out of iterations on the window: report the residual of the whole chain.
             r = self.solve_whole(sys, elements, u, used, delta)?;
         }
