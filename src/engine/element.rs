@@ -380,10 +380,17 @@ pub fn undamped_entries_at(stiff: f64, z: f64) -> (f64, f64, usize, f64) {
 }
 
 /// Slopes of [`undamped_entries_at`] in z, `(dk11/dz, dk12/dz, cot z)`, from its
-/// entries `k11 = s z cot z`, `k12 = −s z csc z` (`s = EA/h`); for Newton steps on the
-/// natural frequencies, so a few digits would do, but these are good to ~1e-11.
-pub fn undamped_slopes(stiff: f64, z: f64, k11: f64, k12: f64) -> (f64, f64, f64) {
-    let cot = k11 / (stiff * z);
+/// entries `k11 = s z cot z`, `k12 = −s z csc z` (`s = EA/h`) and the reciprocals
+/// `1/s`, `1/z` (the natural-frequency search evaluates this for every element at every
+/// step: no divisions). For Newton steps, so a few digits would do, but these are good
+/// to ~1e-11.
+pub fn undamped_slopes(
+    (stiff, inv_stiff): (f64, f64),
+    (z, inv_z): (f64, f64),
+    k11: f64,
+    k12: f64,
+) -> (f64, f64, f64) {
+    let cot = k11 * inv_stiff * inv_z;
     if z < 0.01 {
         // The closed forms cancel like 1/z²: the series of z cot z and z csc z.
         let z2 = z * z;
@@ -392,8 +399,8 @@ pub fn undamped_slopes(stiff: f64, z: f64, k11: f64, k12: f64) -> (f64, f64, f64
         return (d11, d12, cot);
     }
     (
-        (k11 - k12 * k12 / stiff) / z,
-        k12 / z * (1.0 - k11 / stiff),
+        (k11 - k12 * k12 * inv_stiff) * inv_z,
+        k12 * inv_z * (1.0 - k11 * inv_stiff),
         cot,
     )
 }
@@ -436,7 +443,7 @@ mod tests {
             1e-9, 1e-4, 0.0099, 0.01, 0.02, 0.1, 0.3, 0.7, 2.0, 3.0, 4.5, 9.0,
         ] {
             let (k11, k12, _, _) = undamped_entries_at(stiff, z);
-            let (d11, d12, cot) = undamped_slopes(stiff, z, k11, k12);
+            let (d11, d12, cot) = undamped_slopes((stiff, 1.0 / stiff), (z, 1.0 / z), k11, k12);
             let (r11, r12) = reference(z);
             assert_relative_eq!(d11, stiff * r11, max_relative = 1e-9);
             assert_relative_eq!(d12, -stiff * r12, max_relative = 1e-9);

@@ -34,6 +34,10 @@ pub struct ModeCounter {
     transit: Vec<f64>,
     /// `EA/h` of each bar link, 0 for springs.
     stiffness: Vec<f64>,
+    /// `h/EA` and `1/transit` of each bar link (0 for springs): the count's slopes
+    /// multiply by them instead of dividing.
+    compliance: Vec<f64>,
+    slowness: Vec<f64>,
     /// The last few evaluations: a bracket end is asked for its count, then again by
     /// the refinement; each costs a sine per element.
     memo: std::cell::RefCell<Memo>,
@@ -65,9 +69,13 @@ type Bound = (f64, usize);
 /// Record that J(ω) = j: ω bounds every root above j from below, and roots 1..=j from
 /// above.
 fn tighten(w: f64, j: usize, lower: &mut [Bound], upper: &mut [Bound]) {
-    for u in upper.iter_mut().take(j + 1).skip(1) {
+    // Both are non-decreasing in the root's index: only a run next to j changes.
+    let last = j.min(upper.len() - 1);
+    for u in upper[1.min(last + 1)..=last].iter_mut().rev() {
         if w < u.0 {
             *u = (w, j);
+        } else {
+            break;
         }
     }
     for l in lower.iter_mut().skip(j + 1) {
@@ -84,7 +92,7 @@ impl ModeCounter {
     /// one element per uniform piece.
     pub fn new(case: &Case, excitation: Excitation) -> Self {
         let chain = Chain::build(case, f64::INFINITY, excitation, ToolAs::Structure);
-        let transit = chain
+        let transit: Vec<f64> = chain
             .links
             .iter()
             .map(|l| match l {
@@ -92,7 +100,7 @@ impl ModeCounter {
                 _ => 0.0,
             })
             .collect();
-        let stiffness = chain
+        let stiffness: Vec<f64> = chain
             .links
             .iter()
             .map(|l| match l {
@@ -100,7 +108,14 @@ impl ModeCounter {
                 _ => 0.0,
             })
             .collect();
+        let recip = |v: &[f64]| -> Vec<f64> {
+            v.iter()
+                .map(|&x| if x > 0.0 { 1.0 / x } else { 0.0 })
+                .collect()
+        };
         ModeCounter {
+            compliance: recip(&stiffness),
+            slowness: recip(&transit),
             chain,
             bit: case.bit,
             top: case.top,
@@ -159,6 +174,7 @@ impl ModeCounter {
         let (dd, de) = rest.split_at_mut(n);
         let mut j0 = 0;
         let w2 = omega * omega;
+        let inv_omega = 1.0 / omega;
         // Π sin(k_e h_e): det K carries a simple pole at each element's clamped–clamped
         // frequency, so det K × Π sin is smooth there (see `root`).
         let mut sin_slope = 0.0;
@@ -173,7 +189,9 @@ impl ModeCounter {
                         return None;
                     }
                     j0 += j;
-                    let (s11, s12, cot) = undamped_slopes(self.stiffness[i], z, k11, k12);
+                    let stiff = (self.stiffness[i], self.compliance[i]);
+                    let (s11, s12, cot) =
+                        undamped_slopes(stiff, (z, inv_omega * self.slowness[i]), k11, k12);
                     sin_slope += tau * cot;
                     (k11, k12, tau * s11, tau * s12)
                 }

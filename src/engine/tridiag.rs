@@ -157,23 +157,25 @@ pub fn solve_complex_with(
 pub fn inertia_slope(d: &[f64], e: &[f64], dd: &[f64], de: &[f64]) -> (usize, f64) {
     let mut count = 0;
     let mut slope = 0.0;
-    let (mut pivot, mut dpivot) = (1.0, 0.0);
+    // One reciprocal per pivot: the divisions are the recurrence's critical path.
+    let (mut inv, mut dpivot) = (1.0, 0.0);
     for i in 0..d.len() {
         let (off, doff) = if i == 0 {
             (0.0, 0.0)
         } else {
             (e[i - 1], de[i - 1])
         };
-        let ratio = off / pivot;
+        let ratio = off * inv;
         dpivot = dd[i] - 2.0 * ratio * doff + ratio * ratio * dpivot;
-        pivot = d[i] - off * off / pivot;
+        let mut pivot = d[i] - off * off * inv;
         if pivot == 0.0 {
             pivot = -f64::EPSILON * (d[i].abs() + off.abs()).max(f64::MIN_POSITIVE);
         }
         if pivot < 0.0 {
             count += 1;
         }
-        slope += dpivot / pivot;
+        inv = 1.0 / pivot;
+        slope += dpivot * inv;
     }
     (count, slope)
 }
