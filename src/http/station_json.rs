@@ -73,7 +73,8 @@ fn optional(out: &mut Vec<u8>, key: &[u8], v: Option<f64>) {
 /// everything else, the fast one for the table. `capacity` pre-sizes the buffer.
 pub fn with_stations(value: &impl Serialize, stations: &[Station], capacity: usize) -> Vec<u8> {
     const EMPTY: &[u8] = b"\"stations\":[]";
-    let mut head = Vec::with_capacity(capacity);
+    // Everything but the table: a few kB.
+    let mut head = Vec::with_capacity(8192);
     if serde_json::to_writer(&mut head, value).is_err() {
         return Vec::new();
     }
@@ -82,7 +83,7 @@ pub fn with_stations(value: &impl Serialize, stations: &[Station], capacity: usi
         return head;
     };
     let split = at + EMPTY.len() - 2;
-    let mut out = Vec::with_capacity(capacity.max(head.len() + 400 * stations.len()));
+    let mut out = Vec::with_capacity(capacity.max(head.len() + 512 * stations.len()));
     out.extend_from_slice(&head[..split]);
     write(&mut out, stations);
     out.extend_from_slice(&head[split + 2..]);
