@@ -345,7 +345,7 @@ const MIN_COARSE_ELEMENTS: usize = 20;
 /// the front where the vibration dies moves too far per step for Newton's linearisation.
 const NEWTON_ZONE: f64 = 0.05;
 /// Tolerance of the coarse starting solves, fraction of δ (their own mesh error is larger).
-const COARSE_TOLERANCE: f64 = 1e-4;
+const COARSE_TOLERANCE: f64 = 1e-3;
 
 /// Solve on a given chain (used by tests to compare meshes).
 ///
