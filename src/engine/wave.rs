@@ -342,8 +342,10 @@ const COARSENING: f64 = 4.0;
 /// Fewest elements a coarse starting mesh may have.
 const MIN_COARSE_ELEMENTS: usize = 20;
 /// Picard residual (fraction of δ) below which Newton steps are tried: farther out,
-/// the front where the vibration dies moves too far per step for Newton's linearisation.
-const NEWTON_ZONE: f64 = 0.05;
+/// the front where the vibration dies moves too far per step for Newton's linearisation
+/// (a Newton step that does not lower the residual is replaced by a Picard step, so
+/// this only sets how many are wasted: 0.2 beat 0.05, 0.1 and 0.3 on the baseline).
+const NEWTON_ZONE: f64 = 0.2;
 /// Tolerance of the coarse starting solves, fraction of δ (their own mesh error is larger).
 const COARSE_TOLERANCE: f64 = 1e-3;
 
