@@ -111,7 +111,7 @@ impl Metrics {
                 );
             }
         }
-        out.push_str("# HELP aosd_solver_duration_seconds Engine time by computation.\n");
+        out.push_str("# HELP aosd_solver_duration_seconds Time on the compute pool by computation (the solve, and for profiles the rendering of the reply).\n");
         out.push_str("# TYPE aosd_solver_duration_seconds histogram\n");
         if let Ok(m) = self.solver.lock() {
             for (kind, h) in m.iter() {

@@ -8,6 +8,7 @@ use crate::engine::case::{self as ec, Case as ECase};
 use crate::engine::response::{self, TimeProfileError};
 use crate::engine::time_domain::{TimeError, TimeOptions};
 use crate::engine::well::transfer::Slide;
+use crate::http::cache::Cached;
 use crate::http::convert::{self, CaseParts};
 use crate::http::dto::{Case, Problem, ResponseBody, Units};
 use crate::http::error::{ApiBody, ApiError};
@@ -109,39 +110,39 @@ pub async fn post_response(
     let transfer_in = case.transfer.clone();
     let app2 = app.clone();
     cached(&app, "/v1/response", repr, req.raw, || async move {
-        let (valid, profile, transfer) = app2
-            .compute("response", move |_| {
-                let p = response::solve(&valid);
-                let t = match (&p, &slide) {
-                    (Ok(p), Some(s)) => Some(p.weight_transfer(&valid, s)),
-                    _ => None,
-                };
-                (valid, p, t)
-            })
-            .await?;
-        let profile = profile.map_err(|e| ApiError::Unsolvable(e.to_string()))?;
-        let transfer = transfer.transpose().map_err(ApiError::invalid)?;
-        let sys = units.system();
-        Ok(body(
-            repr,
-            || {
-                let mut reply = convert::response_body(&valid, &profile, units);
-                if let (Some(t), Some(s), Some(wire)) = (&transfer, &slide, &transfer_in) {
-                    let mu = s.friction_factor.unwrap_or(valid.well.friction_factor);
-                    reply.weight_transfer = Some(convert::weight_transfer(t, s, mu, units));
-                    reply.inputs.transfer = Some(convert::transfer_echo(wire, mu));
-                }
-                super::profile_json(reply)
-            },
-            || render::profile_csv(&valid, &profile, sys),
-            || render::profile_svg(&valid, &profile, sys),
-        ))
+        // The reply is rendered on the compute pool as well: it runs to 150 kB, which
+        // would hold an async worker (and leave the cache the profile was made in).
+        app2.compute("response", move |_| -> Result<Cached, ApiError> {
+            let profile =
+                response::solve(&valid).map_err(|e| ApiError::Unsolvable(e.to_string()))?;
+            let transfer = slide
+                .as_ref()
+                .map(|s| profile.weight_transfer(&valid, s))
+                .transpose()
+                .map_err(ApiError::invalid)?;
+            let sys = units.system();
+            Ok(body(
+                repr,
+                || {
+                    let mut reply = convert::response_body(&valid, &profile, units);
+                    if let (Some(t), Some(s), Some(wire)) = (&transfer, &slide, &transfer_in) {
+                        let mu = s.friction_factor.unwrap_or(valid.well.friction_factor);
+                        reply.weight_transfer = Some(convert::weight_transfer(t, s, mu, units));
+                        reply.inputs.transfer = Some(convert::transfer_echo(wire, mu));
+                    }
+                    super::profile_json(reply)
+                },
+                || render::profile_csv(&valid, &profile, sys),
+                || render::profile_svg(&valid, &profile, sys),
+            ))
+        })
+        .await?
     })
     .await
 }
 
-/// The time-domain branch of `POST /v1/response`: solved on the blocking pool, replies
-/// cached like the wave model's.
+/// The time-domain branch of `POST /v1/response`: solved and rendered on the compute
+/// pool, replies cached like the wave model's.
 async fn time_domain(
     app: App,
     repr: Repr,
@@ -153,33 +154,34 @@ async fn time_domain(
 ) -> Result<Response, ApiError> {
     let app2 = app.clone();
     cached(&app, "/v1/response", repr, raw, || async move {
-        let (valid, opts, tp) = app2
-            .compute("response_time_domain", move |cancel| {
-                let tp = response::solve_time_domain_with(&valid, &opts, compare, Some(cancel));
-                (valid, opts, tp)
-            })
-            .await?;
-        let tp = tp.map_err(|e| match e {
-            TimeProfileError::Time(TimeError::InvalidOptions(v)) => {
-                ApiError::invalid(convert::time_violations(v))
-            }
-            // The client went away (or the request timed out): never remembered.
-            TimeProfileError::Time(TimeError::Cancelled { .. }) => {
-                ApiError::Overloaded("the time-domain solve was cancelled".into(), 1)
-            }
-            other => ApiError::Unsolvable(other.to_string()),
-        })?;
-        let sys = units.system();
-        Ok(body(
-            repr,
-            || {
-                super::profile_json(convert::time_response_body(
-                    &valid, &tp, &opts, compare, units,
+        app2.compute(
+            "response_time_domain",
+            move |cancel| -> Result<Cached, ApiError> {
+                let tp = response::solve_time_domain_with(&valid, &opts, compare, Some(cancel))
+                    .map_err(|e| match e {
+                        TimeProfileError::Time(TimeError::InvalidOptions(v)) => {
+                            ApiError::invalid(convert::time_violations(v))
+                        }
+                        // The client went away (or the request timed out): never remembered.
+                        TimeProfileError::Time(TimeError::Cancelled { .. }) => {
+                            ApiError::Overloaded("the time-domain solve was cancelled".into(), 1)
+                        }
+                        other => ApiError::Unsolvable(other.to_string()),
+                    })?;
+                let sys = units.system();
+                Ok(body(
+                    repr,
+                    || {
+                        super::profile_json(convert::time_response_body(
+                            &valid, &tp, &opts, compare, units,
+                        ))
+                    },
+                    || render::time_profile_csv(&valid, &tp, sys),
+                    || render::time_profile_svg(&valid, &tp, sys),
                 ))
             },
-            || render::time_profile_csv(&valid, &tp, sys),
-            || render::time_profile_svg(&valid, &tp, sys),
-        ))
+        )
+        .await?
     })
     .await
 }
