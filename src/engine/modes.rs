@@ -475,21 +475,19 @@ impl ModeCounter {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::engine::case::samples::baseline;
-
-    /// Plain bisection on the count: slow, but obviously right.
-    fn bisected(counter: &ModeCounter, max_hz: f64) -> Vec<f64> {
+impl ModeCounter {
+    /// The natural frequencies below `max_hz` (Hz, the rigid-body mode left out) by
+    /// plain bisection on the count to 1e-13: slow, but it trusts only Sylvester's law.
+    pub(crate) fn bisected(&self, max_hz: f64) -> Vec<f64> {
         let w_max = 2.0 * std::f64::consts::PI * max_hz;
-        let total = counter.count_below(w_max);
-        let first = usize::from(counter.rigid_body());
+        let total = self.count_below(w_max);
+        let first = usize::from(self.rigid_body());
         (first + 1..=total)
             .map(|n| {
                 let (mut lo, mut hi) = (0.0, w_max);
                 while hi - lo > 1e-13 * hi {
                     let mid = 0.5 * (lo + hi);
-                    if counter.count_below(mid) >= n {
+                    if self.count_below(mid) >= n {
                         hi = mid;
                     } else {
                         lo = mid;
@@ -499,6 +497,12 @@ mod tests {
             })
             .collect()
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::case::samples::baseline;
 
     #[test]
     fn newton_refinement_agrees_with_plain_bisection() {
@@ -506,7 +510,7 @@ mod tests {
             let case = baseline().validate().unwrap();
             let counter = ModeCounter::new(&case, excitation);
             let fast = counter.frequencies_below(50.0).frequencies;
-            let slow = bisected(&counter, 50.0);
+            let slow = counter.bisected(50.0);
             assert_eq!(fast.len(), slow.len());
             for (i, (a, b)) in fast.iter().zip(&slow).enumerate() {
                 assert!(

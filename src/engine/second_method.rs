@@ -1321,27 +1321,15 @@ fn newton_natural_frequencies_agree_with_count_bisection_on_random_strings() {
             Excitation::Force
         };
         let counter = ModeCounter::new(&case, excitation);
-        let f_max = 40.0;
-        let w_max = 2.0 * std::f64::consts::PI * f_max;
-        let got = counter.frequencies_below(f_max).frequencies;
-        let total = counter.count_below(w_max);
-        assert_eq!(got.len(), total, "seed {seed}: {got:?}");
+        let got = counter.frequencies_below(40.0).frequencies;
         let first = usize::from(counter.rigid_body());
-        for n in first + 1..=total {
-            let (mut lo, mut hi) = (0.0, w_max);
-            while hi - lo > 1e-13 * hi {
-                let mid = 0.5 * (lo + hi);
-                if counter.count_below(mid) >= n {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            let want = 0.5 * (lo + hi) / (2.0 * std::f64::consts::PI);
-            let f = got[n - 1];
+        let want = counter.bisected(40.0);
+        assert_eq!(got.len(), first + want.len(), "seed {seed}: {got:?}");
+        for (n, (f, w)) in got[first..].iter().zip(&want).enumerate() {
             assert!(
-                (f - want).abs() <= 1e-10 * want,
-                "seed {seed}, mode {n}: Newton {f} Hz, bisection {want} Hz"
+                (f - w).abs() <= 1e-10 * w,
+                "seed {seed}, mode {}: Newton {f} Hz, bisection {w} Hz",
+                first + n + 1
             );
             checked += 1;
         }
