@@ -42,19 +42,9 @@ where
     Ok(reply(fresh))
 }
 
-/// JSON bytes of a reply written into a buffer of `capacity` bytes reserved up front: a
-/// profile runs to hundreds of kB, and growing from serde_json's small default buffer
-/// doubles and copies it about ten times.
-pub fn json_bytes(value: &impl serde::Serialize, capacity: usize) -> Vec<u8> {
-    let mut out = Vec::with_capacity(capacity);
-    match serde_json::to_writer(&mut out, value) {
-        Ok(()) => out,
-        Err(_) => Vec::new(),
-    }
-}
-
-/// JSON bytes of a profile reply: the station table written by [`station_json`], the
-/// rest by serde (the same bytes as [`json_bytes`], in less time).
+/// JSON bytes of a profile reply, written into a buffer sized for it up front (a profile
+/// runs to hundreds of kB): the station table by [`station_json`], the rest by serde;
+/// the same bytes as `serde_json::to_vec`, in less time.
 pub fn profile_json(mut reply: crate::http::dto::ResponseBody) -> Vec<u8> {
     let stations = std::mem::take(&mut reply.stations);
     // ~370 bytes per station (more with the time-domain fields).
