@@ -41,7 +41,7 @@
 //!
 //! The hook load is the tension at the top of the string (s = L; at the surface when
 //! `hole_depth` equals the string length). Drag is usually quoted relative to the
-//! rotating (frictionless) string weight, [`SoftStringModel::free_weight`].
+//! rotating (frictionless) string weight, [`SoftString::free_weight`].
 
 use super::survey::{self, Survey, Vec3};
 use crate::engine::case::{Case, ComponentKind, Inclination, Violation};
@@ -256,8 +256,10 @@ pub struct SoftString {
     pub nodes: Vec<Node>,
     /// Elements, `segments[i]` between `nodes[i]` and `nodes[i + 1]`.
     pub segments: Vec<SegmentLoad>,
-    /// Hook load of the same string hanging free (no friction, no WOB), N: see
-    /// [`SoftStringModel::free_weight`]. Kept so that replies need not integrate again.
+    /// Hook load of the same string hanging free with no friction and no WOB, N: the
+    /// buoyed weight projected on the vertical (Σ w_b ΔTVD), the reference "rotating
+    /// weight" that drag and slack-off are measured from. The same for every
+    /// integration of a model, whatever its friction, WOB and operation.
     pub free_weight: f64,
 }
 
@@ -482,14 +484,6 @@ impl SoftStringModel {
     /// The case's friction factor μ.
     pub fn friction_factor(&self) -> f64 {
         self.friction_factor
-    }
-
-    /// Hook load of the string hanging free with no friction and no WOB, N: the buoyed
-    /// weight projected on the vertical (Σ w_b ΔTVD), the reference "rotating weight"
-    /// that drag and slack-off are measured from.
-    pub fn free_weight(&self) -> f64 {
-        self.integrate(0.0, Operation::Rotating, 0.0, |_, _| 0.0)
-            .free_weight
     }
 
     /// Integrate with the settings of `opts` (its `max_segment` is the model's).
@@ -745,7 +739,9 @@ mod tests {
                 .all(|g| (g.normal_force - w).abs() < 1e-9 * w)
         );
         assert_relative_eq!(out.q_at(1000.0), w, max_relative = 1e-12);
-        assert_relative_eq!(model.free_weight(), 0.0, epsilon = 1e-9);
+        for r in [&out, &inn] {
+            assert_relative_eq!(r.free_weight, 0.0, epsilon = 1e-9);
+        }
         // Rotating: no drag, torque μ w r L.
         let rot = model.solve(&Options {
             operation: Operation::Rotating,

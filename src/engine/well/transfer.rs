@@ -211,10 +211,11 @@ pub fn wob_for_slack_off(
     slack_off: f64,
     friction: impl Fn(usize) -> f64,
 ) -> Outcome {
-    let free = model.free_weight();
-    let target = free - slack_off;
     let run = |wob: f64| model.integrate(wob, Operation::Sliding, 0.0, |i, _| friction(i));
     let at_zero = run(0.0);
+    // Every integration of the model carries its free weight (friction and WOB aside).
+    let free = at_zero.free_weight;
+    let target = free - slack_off;
     let f0 = at_zero.hook_load() - target;
     if f0 <= 0.0 {
         return Outcome {
@@ -290,11 +291,12 @@ pub fn weight_transfer(
         .iter()
         .map(|g| effective_friction(mu, slide.slide_velocity, slide.omega * x.at(g.middle())))
         .collect();
-    let free = model.free_weight();
+    let without_vibration = wob_for_slack_off(model, slide.slack_off, |_| mu);
+    let free = without_vibration.profile.free_weight;
     Ok(Transfer {
         free_weight: free,
         hook_load: free - slide.slack_off,
-        without_vibration: wob_for_slack_off(model, slide.slack_off, |_| mu),
+        without_vibration,
         with_vibration: wob_for_slack_off(model, slide.slack_off, |i| mu_eff[i]),
     })
 }
