@@ -676,6 +676,19 @@ impl Checker {
     fn show(&self, q: Quantity, v: f64) -> String {
         self.units.show(q, v)
     }
+    /// An inclination in [0°, 180°] (0° vertical, 90° horizontal).
+    fn inclination(&mut self, p: &str, v: f64) -> bool {
+        self.range(
+            p,
+            "inclination",
+            Quantity::Dimensionless,
+            v,
+            0.0,
+            false,
+            180.0,
+        )
+    }
+
     /// A finite number in [lo, hi] (with `lo_open` excluding lo).
     #[allow(clippy::too_many_arguments)]
     fn range(
@@ -857,15 +870,7 @@ impl CaseSpec {
                 );
             }
             if let Some(inc) = c.inclination {
-                ok &= ck.range(
-                    &p("inclination"),
-                    "inclination",
-                    Quantity::Dimensionless,
-                    inc,
-                    0.0,
-                    false,
-                    180.0,
-                );
+                ok &= ck.inclination(&p("inclination"), inc);
             }
             if let Some(g) = c.acceleration_limit_g {
                 ok &= ck.positive(
@@ -1110,15 +1115,7 @@ impl CaseSpec {
             Inclination::Survey(survey.clone())
         } else {
             let inc = w.inclination.unwrap_or(DEFAULT_INCLINATION_DEG);
-            ok &= ck.range(
-                "/well/inclination",
-                "inclination",
-                Quantity::Dimensionless,
-                inc,
-                0.0,
-                false,
-                180.0,
-            );
+            ok &= ck.inclination("/well/inclination", inc);
             Inclination::Uniform(inc)
         };
         let wob = w.weight_on_bit.unwrap_or(0.0);
@@ -1385,15 +1382,7 @@ fn check_survey(ck: &mut Checker, survey: &[SurveyStation]) -> bool {
     for (i, st) in survey.iter().enumerate() {
         let p = |f: &str| format!("/well/survey/{i}/{f}");
         ok &= ck.range(&p("md"), "md", Quantity::Length, st.md, 0.0, false, 1e5);
-        ok &= ck.range(
-            &p("inclination"),
-            "inclination",
-            Quantity::Dimensionless,
-            st.inclination,
-            0.0,
-            false,
-            180.0,
-        );
+        ok &= ck.inclination(&p("inclination"), st.inclination);
         ok &= ck.range(
             &p("azimuth"),
             "azimuth",

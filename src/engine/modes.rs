@@ -131,7 +131,7 @@ impl ModeCounter {
         self.inertia(omega).below
     }
 
-    /// The count at ω with D, its sign and its slope (see [`Count`]). On an element's
+    /// The count at ω and the slope of ln |D| (see [`Count`]). On an element's
     /// pole itself (entries infinite) the count is taken just below it, which counts
     /// the same roots "strictly below ω" unless one lies within 1e-9 of it.
     fn inertia(&self, omega: f64) -> Count {
