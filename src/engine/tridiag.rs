@@ -186,10 +186,11 @@ mod tests {
     use nalgebra::{DMatrix, DVector};
     use rand::{Rng, SeedableRng, rngs::StdRng};
 
-    /// The tridiagonal system solved by nalgebra's dense LU.
-    fn dense_solve(dl: &[C], d: &[C], du: &[C], b: &[C]) -> DVector<C> {
+    /// The tridiagonal matrix with sub-, main and super-diagonal `dl`, `d`, `du` as a
+    /// dense one.
+    fn dense<T: nalgebra::ComplexField + Copy>(dl: &[T], d: &[T], du: &[T]) -> DMatrix<T> {
         let n = d.len();
-        let mut a = DMatrix::<C>::zeros(n, n);
+        let mut a = DMatrix::<T>::zeros(n, n);
         for i in 0..n {
             a[(i, i)] = d[i];
             if i + 1 < n {
@@ -197,7 +198,15 @@ mod tests {
                 a[(i, i + 1)] = du[i];
             }
         }
-        a.lu().solve(&DVector::from_vec(b.to_vec())).unwrap()
+        a
+    }
+
+    /// The tridiagonal system solved by nalgebra's dense LU.
+    fn dense_solve(dl: &[C], d: &[C], du: &[C], b: &[C]) -> DVector<C> {
+        dense(dl, d, du)
+            .lu()
+            .solve(&DVector::from_vec(b.to_vec()))
+            .unwrap()
     }
 
     #[test]
@@ -291,7 +300,7 @@ mod tests {
             let h = 1e-6;
             let ln = |t: f64| {
                 let (d, e) = at(t);
-                dense(&d, &e).determinant().abs().ln()
+                dense(&e, &d, &e).determinant().abs().ln()
             };
             let fd = (ln(h) - ln(-h)) / (2.0 * h);
             assert!(
@@ -301,27 +310,13 @@ mod tests {
         }
     }
 
-    /// The symmetric tridiagonal matrix as a dense one.
-    fn dense(d: &[f64], e: &[f64]) -> DMatrix<f64> {
-        let n = d.len();
-        let mut a = DMatrix::<f64>::zeros(n, n);
-        for i in 0..n {
-            a[(i, i)] = d[i];
-            if i + 1 < n {
-                a[(i + 1, i)] = e[i];
-                a[(i, i + 1)] = e[i];
-            }
-        }
-        a
-    }
-
     #[test]
     fn negative_count_matches_dense_eigenvalues() {
         let mut rng = StdRng::seed_from_u64(11);
         for n in [1usize, 4, 30] {
             let d: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
             let e: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
-            let want = dense(&d, &e)
+            let want = dense(&e, &d, &e)
                 .symmetric_eigen()
                 .eigenvalues
                 .iter()
