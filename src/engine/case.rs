@@ -50,6 +50,12 @@ pub const MAX_SURVEY_STATIONS: usize = 10_000;
 pub const MAX_ELEMENTS: usize = 200_000;
 /// Highest excitation frequency accepted, Hz (AOTs run at 5–30 Hz).
 pub const MAX_FREQUENCY: f64 = 1_000.0;
+/// Smallest steel section π/4 (od² − id²) of a component, m² (1 mm²).
+pub const MIN_SECTION_AREA: f64 = 1e-6;
+/// Slowest axial wave speed √(EA/m) of a component, m/s.
+pub const MIN_WAVE_SPEED: f64 = 100.0;
+/// Fastest axial wave speed √(EA/m) of a component, m/s.
+pub const MAX_WAVE_SPEED: f64 = 100_000.0;
 
 /// What a component is.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -912,6 +918,34 @@ impl CaseSpec {
                 continue;
             }
             let area = std::f64::consts::FRAC_PI_4 * (c.od * c.od - c.id * c.id);
+            let linear_mass = c.linear_mass.unwrap_or(rho * area);
+            if area < MIN_SECTION_AREA {
+                let msg = format!(
+                    "the steel section π/4 (od² − id²) is {}, at least {} is needed",
+                    ck.show(Quantity::Area, area),
+                    ck.show(Quantity::Area, MIN_SECTION_AREA)
+                );
+                ck.fail(p("id"), msg);
+                continue;
+            }
+            // Far outside any tubular's √(EA/m) (steel ≈ 5,100 m/s) the string would have
+            // countless modes below the excitation, or none, and no answer would mean much.
+            let speed = (e * area / linear_mass).sqrt();
+            if !(MIN_WAVE_SPEED..=MAX_WAVE_SPEED).contains(&speed) {
+                let field = if c.linear_mass.is_some() {
+                    "linear_mass"
+                } else {
+                    "youngs_modulus"
+                };
+                let msg = format!(
+                    "the axial wave speed √(EA/m) is {}, it must be in [{}, {}]: check youngs_modulus, density or linear_mass and the section",
+                    ck.show(Quantity::Velocity, speed),
+                    ck.show(Quantity::Velocity, MIN_WAVE_SPEED),
+                    ck.show(Quantity::Velocity, MAX_WAVE_SPEED)
+                );
+                ck.fail(p(field), msg);
+                continue;
+            }
             let comp = Component {
                 name: c.name.clone(),
                 kind,
@@ -921,7 +955,7 @@ impl CaseSpec {
                 start,
                 youngs_modulus: e,
                 density: rho,
-                linear_mass: c.linear_mass.unwrap_or(rho * area),
+                linear_mass,
                 inclination: c.inclination,
                 sensitive: c.sensitive,
                 acceleration_limit_g: c
@@ -1583,6 +1617,30 @@ mod tests {
         assert!((case.aot.position - (c.start + c.length / 2.0)).abs() < 1e-12);
         assert_eq!(case.components[1].acceleration_limit_g, Some(20.0));
         assert_eq!(case.components[0].acceleration_limit_g, None);
+    }
+
+    #[test]
+    fn vanishing_sections_and_absurd_wave_speeds_are_refused() {
+        // Found by the decode fuzz: a denormal section with a linear mass had no
+        // stiffness, so the mode count ran away (capacity overflow, gigabytes).
+        let mut s = uniform(1000.0, 0.0);
+        s.string[1].od = 1e-320;
+        s.string[1].id = 2e-321;
+        s.string[1].linear_mass = Some(5.0);
+        assert_eq!(pointers(&s), ["/string/1/id"]);
+        // A real section whose linear mass makes the wave crawl at 30 m/s.
+        let mut s = uniform(1000.0, 0.0);
+        s.string[1].linear_mass = Some(2.1e11 * 3.3e-3 / (30.0 * 30.0));
+        assert_eq!(pointers(&s), ["/string/1/linear_mass"]);
+        // Steel, and a heavy pipe at 300 m/s, pass.
+        let mut s = uniform(1000.0, 0.0);
+        s.string[1].linear_mass = Some(2.1e11 * 3.3e-3 / (300.0 * 300.0));
+        assert!(s.validate().is_ok());
+        // A modulus and density far from any tubular's (316 km/s).
+        let mut s = uniform(1000.0, 0.0);
+        s.string[1].youngs_modulus = Some(1e13);
+        s.string[1].density = Some(100.0);
+        assert_eq!(pointers(&s), ["/string/1/youngs_modulus"]);
     }
 
     #[test]

@@ -1314,7 +1314,7 @@ mod tests {
     fn the_bracketing_frequencies_match_the_full_mode_list() {
         let case = base();
         let f = case.aot.frequency;
-        let all = response::string_frequencies(&case, 2.0 * f);
+        let all = response::string_frequencies(&case, 2.0 * f).expect("listed");
         let counter = ModeCounter::new(&case, case.wave_options().excitation);
         let (lo, hi) = neighbouring_frequencies(&counter, f);
         let (lo, hi) = (lo.unwrap(), hi.unwrap());
@@ -1324,7 +1324,7 @@ mod tests {
         assert!((hi - want_hi).abs() < 2e-6 * want_hi, "{hi} vs {want_hi}");
         // Between roots at several frequencies.
         for g in [0.1, 0.5, 3.0, 25.0] {
-            let all = response::string_frequencies(&case, 4.0 * g + 5.0);
+            let all = response::string_frequencies(&case, 4.0 * g + 5.0).expect("listed");
             let (lo, hi) = neighbouring_frequencies(&counter, g);
             let want_lo = all.iter().copied().rfind(|&x| x < g);
             let want_hi = all.iter().copied().find(|&x| x >= g);

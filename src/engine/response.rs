@@ -254,6 +254,15 @@ pub enum SolveError {
     },
     /// The published model refused its inputs.
     Paper(String),
+    /// The string has more natural frequencies below the range than are listed.
+    TooManyModes {
+        /// How many there are.
+        count: usize,
+        /// Below this frequency, Hz.
+        max_hz: f64,
+        /// The most listed.
+        limit: usize,
+    },
 }
 
 impl std::fmt::Display for SolveError {
@@ -268,6 +277,14 @@ impl std::fmt::Display for SolveError {
                 "undamped resonance: the excitation at {frequency} Hz is on natural frequency {mode} ({natural_frequency:.6} Hz) and the string has no damping (friction factor 0, or no normal force, and no viscous damping); add damping or move the frequency"
             ),
             SolveError::Paper(m) => write!(f, "{m}"),
+            SolveError::TooManyModes {
+                count,
+                max_hz,
+                limit,
+            } => write!(
+                f,
+                "the string has {count} natural frequencies below {max_hz} Hz, more than the {limit} a profile lists: lower the frequency or check the sections' wave speeds"
+            ),
         }
     }
 }
@@ -292,12 +309,25 @@ impl Case {
     }
 }
 
+/// Most natural frequencies a profile or a sweep lists: past it a string is far from
+/// anything an AOT drives (a 30 km steel string has about 23,500 below 2 kHz), and the
+/// list alone would cost seconds.
+pub const MAX_LISTED_MODES: usize = 25_000;
+
 /// Natural frequencies of the whole string below `max_hz` with the case's excitation
-/// mode (force mode puts k_s in series).
-pub fn string_frequencies(case: &Case, max_hz: f64) -> Vec<f64> {
-    ModeCounter::new(case, case.wave_options().excitation)
-        .frequencies_below(max_hz)
-        .frequencies
+/// mode (force mode puts k_s in series); counted first, refused past
+/// [`MAX_LISTED_MODES`].
+pub fn string_frequencies(case: &Case, max_hz: f64) -> Result<Vec<f64>, SolveError> {
+    let counter = ModeCounter::new(case, case.wave_options().excitation);
+    let count = counter.count_below(2.0 * std::f64::consts::PI * max_hz);
+    if count > MAX_LISTED_MODES {
+        return Err(SolveError::TooManyModes {
+            count,
+            max_hz,
+            limit: MAX_LISTED_MODES,
+        });
+    }
+    Ok(counter.frequencies_below(max_hz).frequencies)
 }
 
 /// Warn when the excitation is near a natural frequency; fail when it is on one and the
@@ -415,7 +445,7 @@ pub fn stations_of(
 fn solve_wave(case: &Case) -> Result<Profile, SolveError> {
     let opts = case.wave_options();
     let f = case.aot.frequency;
-    let natural = string_frequencies(case, 2.0 * f);
+    let natural = string_frequencies(case, 2.0 * f)?;
     let mut warnings = Vec::new();
     let damped = case.is_damped();
     resonance_check(f, &natural, damped, &mut warnings)?;
@@ -688,7 +718,7 @@ pub fn solve_time_domain_with(
 ) -> Result<TimeProfile, TimeProfileError> {
     let td = time_domain::solve_with(case, opts, cancel).map_err(TimeProfileError::Time)?;
     let f = case.aot.frequency;
-    let natural = string_frequencies(case, 2.0 * f);
+    let natural = string_frequencies(case, 2.0 * f).map_err(TimeProfileError::Solve)?;
     let mut warnings = Vec::new();
     resonance_check(f, &natural, case.is_damped(), &mut warnings)
         .map_err(TimeProfileError::Solve)?;
@@ -812,4 +842,29 @@ fn time_sensitive_peaks(case: &Case, td: &TimeSolution) -> Vec<(usize, f64)> {
             (ci, inside.max(ends))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_string_with_more_modes_than_are_listed_is_refused_with_the_count() {
+        // A heavy string at 300 m/s and 200 Hz: about 4 f L / c ≈ 27,000 modes below 2f.
+        let mut s = crate::engine::case::samples::uniform(10_000.0, 0.2);
+        s.aot.frequency = 200.0;
+        for c in &mut s.string {
+            c.linear_mass = Some(2.1e11 * 3.3e-3 / (300.0 * 300.0));
+        }
+        let case = s.validate().expect("valid");
+        match solve(&case) {
+            Err(SolveError::TooManyModes { count, limit, .. }) => {
+                assert!(
+                    count > limit && (25_000..30_000).contains(&count),
+                    "{count}"
+                );
+            }
+            other => panic!("expected TooManyModes, got {other:?}"),
+        }
+    }
 }

@@ -266,7 +266,7 @@ pub fn sweep_with(
 ) -> Result<Sweep, SolveError> {
     let freqs = spec.frequencies();
     let fmax = freqs.last().copied().unwrap_or(spec.to);
-    let natural = response::string_frequencies(case, fmax * 1.02 + 1e-9);
+    let natural = response::string_frequencies(case, fmax * 1.02 + 1e-9)?;
     let damped = case.is_damped();
     let mut warnings = Vec::new();
     let mut points = Vec::with_capacity(freqs.len());
