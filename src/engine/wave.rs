@@ -337,6 +337,11 @@ fn solve_mesh(
 /// Relative change of an element's amplitude below which it is not rebuilt (its
 /// amplitude stays what it was built with, and the residual is measured against that).
 const REBUILD_RELATIVE: f64 = 1e-9;
+/// Relative change of an element's amplitude above which Newton's step rebuilds it for
+/// the linearisation point; smaller changes enter through ∂K/∂X, whose error is second
+/// order in them. On the 18-case suite 1e-2 kept the iteration counts of rebuilding
+/// every element (two cases needed one more step) and beat 1e-1, 1e-3 and 1e-4.
+const NEWTON_REBUILD: f64 = 1e-2;
 /// Ratio of element lengths between a mesh and the coarser one that starts it.
 const COARSENING: f64 = 4.0;
 /// Fewest elements a coarse starting mesh may have.
@@ -356,7 +361,9 @@ const COARSE_TOLERANCE: f64 = 1e-3;
 /// `max |X(U') − X_k| / δ` (the Picard residual physics.md defines). Unless it is below
 /// the tolerance, the next iterate is Newton's step on `K(X(U)) U = b` from `U_k`,
 /// whose Jacobian keeps the band (each X_e depends on its own two nodes), or `U'` when
-/// Newton made the residual worse. Converges quadratically near the fixed point.
+/// Newton made the residual worse. Converges quadratically near the fixed point; the
+/// linearisation rebuilds only the elements whose amplitude moved by more than
+/// NEWTON_REBUILD and corrects the rest through ∂K/∂X.
 pub fn solve_on(
     case: &Case,
     opts: &WaveOptions,
@@ -529,31 +536,51 @@ impl Ctx<'_> {
     /// A run of identical elements (a uniform section at X_floor where the string
     /// sticks, or undamped) is built once: the element is a function of (EA, m, h, c).
     fn build(&self, x: &[f64], built: &mut [f64], elements: &mut [Option<BarElement>]) {
-        let mut last: Option<([f64; 4], BarElement)> = None;
-        for i in self.win.get().links() {
-            if let Link::Bar(b) = &self.chain.links[i] {
-                if elements[i].is_some() && (built[i] - x[i]).abs() <= REBUILD_RELATIVE * x[i] {
-                    continue;
-                }
+        self.build_within(x, built, elements, REBUILD_RELATIVE);
+    }
+
+    /// [`Self::build`] for the elements whose amplitude moved by more than `relative`.
+    fn build_within(
+        &self,
+        x: &[f64],
+        built: &mut [f64],
+        elements: &mut [Option<BarElement>],
+        relative: f64,
+    ) {
+        let win = self.win.get();
+        for i in win.links() {
+            let Link::Bar(b) = &self.chain.links[i] else {
+                continue;
+            };
+            // Not built yet: `built` is NaN and the comparison fails.
+            if (built[i] - x[i]).abs() <= relative * x[i] {
+                continue;
+            }
+            // The element is a function of (EA, m, h, c): a neighbour built at the same
+            // amplitude with the same section and coefficient is the same element.
+            let bits = |a: f64, b: f64| a.to_bits() == b.to_bits();
+            let same = i > win.lo
+                && bits(built[i - 1], x[i])
+                && bits(self.coef[i - 1], self.coef[i])
+                && matches!(&self.chain.links[i - 1],
+                    Link::Bar(p) if bits(p.ea, b.ea) && bits(p.m, b.m) && bits(p.h, b.h));
+            elements[i] = if same {
+                elements[i - 1]
+            } else {
                 let coulomb = if self.coef[i] > 0.0 {
                     self.coef[i] / x[i]
                 } else {
                     0.0
                 };
-                let c = self.visc + coulomb;
-                let key = [b.ea, b.m, b.h, c];
-                let el = match last {
-                    Some((k, el))
-                        if k.iter().zip(&key).all(|(a, b)| a.to_bits() == b.to_bits()) =>
-                    {
-                        el
-                    }
-                    _ => BarElement::new(b.ea, b.m, c, self.omega, b.h),
-                };
-                last = Some((key, el));
-                elements[i] = Some(el);
-                built[i] = x[i];
-            }
+                Some(BarElement::new(
+                    b.ea,
+                    b.m,
+                    self.visc + coulomb,
+                    self.omega,
+                    b.h,
+                ))
+            };
+            built[i] = x[i];
         }
     }
 
@@ -612,37 +639,39 @@ impl Ctx<'_> {
                 newton_trial.copy_from_slice(u);
                 continue;
             }
-            // The Picard amplitudes, and the elements built with them (needed by both the
-            // Newton linearisation and the plain step).
+            // The Picard amplitudes X(U): the target of Newton's step and of the plain one.
             self.amplitudes(u, &mut x_next);
-            self.build(&x_next, &mut alt_used, &mut alt_elements);
             let mut accepted = false;
             // Outside the window u, candidate and newton_trial agree: copy the window only.
             let nodes = self.win.get().lo..=self.win.get().hi;
             if r < NEWTON_ZONE {
+                // Newton linearises at X(U): the elements whose amplitude moved by more
+                // than NEWTON_REBUILD are rebuilt for it, the rest enter through ∂K/∂X
+                // (see `newton_step`). The trial's elements are built in the other set.
+                self.build_within(&x_next, used, elements, NEWTON_REBUILD);
                 newton_trial[nodes.clone()].copy_from_slice(&u[nodes.clone()]);
-                if self.newton_step(sys, &x_next, &alt_elements, &mut newton_trial) {
+                if self.newton_step(sys, used, &x_next, elements, &mut newton_trial) {
                     self.amplitudes(&newton_trial, x);
-                    self.build(x, used, elements);
-                    self.solve_linear(sys, elements, &mut candidate)?;
+                    self.build(x, &mut alt_used, &mut alt_elements);
+                    self.solve_linear(sys, &alt_elements, &mut candidate)?;
                     iterations += 1;
-                    let rn = self.residual(&candidate, used, delta);
+                    let rn = self.residual(&candidate, &alt_used, delta);
                     if rn < r {
-                        u[nodes.clone()].copy_from_slice(&candidate[nodes.clone()]);
                         r = rn;
                         accepted = true;
                     }
                 }
             }
             if !accepted {
+                self.build(&x_next, &mut alt_used, &mut alt_elements);
                 self.solve_linear(sys, &alt_elements, &mut candidate)?;
                 iterations += 1;
                 r = self.residual(&candidate, &alt_used, delta);
-                u[nodes.clone()].copy_from_slice(&candidate[nodes]);
-                // The Picard elements become current; the old ones are rebuilt on demand.
-                std::mem::swap(used, &mut alt_used);
-                std::mem::swap(elements, &mut alt_elements);
             }
+            // The new elements become current; the old ones are rebuilt on demand.
+            u[nodes.clone()].copy_from_slice(&candidate[nodes]);
+            std::mem::swap(used, &mut alt_used);
+            std::mem::swap(elements, &mut alt_elements);
         }
         if self.win.get() != full && self.purpose == Purpose::Answer {
             // Out of iterations on the window: report the residual of the whole chain.
@@ -690,12 +719,17 @@ impl Ctx<'_> {
         )
     }
 
-    /// One Newton step on `R(U) = K(X(U)) U − b` from `u` (updated in place), with the
-    /// elements already assembled at `x = X(u)`. False if the Jacobian is singular.
+    /// One Newton step on the pair `K(X) U = b`, `X = X(U)` from `u`, with `elements`
+    /// built at the amplitudes `used` and `target = X(u)`. Eliminating
+    /// `ΔX = target − used + X'(u) ΔU` leaves the banded system
+    /// `(K + B X') ΔU = −(K U − b) − B (target − used)`, `B = ∂(K(X) U)/∂X`: with
+    /// `used = target` it is Newton's step on `K(X(U)) U = b`. `u` is updated in place;
+    /// false if the Jacobian is singular.
     fn newton_step(
         &self,
         sys: &mut System,
-        x: &[f64],
+        used: &[f64],
+        target: &[f64],
         elements: &[Option<BarElement>],
         u: &mut [C],
     ) -> bool {
@@ -742,35 +776,42 @@ impl Ctx<'_> {
             debug_assert_eq!(q, p + 1, "links couple consecutive unknowns");
             let (mut pp, mut pq) = (real(k11), real(k12));
             let (mut qp, mut qq) = (pq, pp);
+            let (mut ra, mut rb) = (ra, rb);
             if let Link::Bar(_) = chain.links[i] {
                 let xa = 0.5 * (abs(ua) + abs(ub));
-                if self.coef[i] > 0.0 && xa > self.floor {
-                    // ∂/∂U of K(X(U)) U through the element's damping c = coef / X.
+                let gap = target[i] - used[i];
+                let moves = xa > self.floor;
+                if self.coef[i] > 0.0 && (moves || gap != 0.0) {
+                    // B: ∂/∂X of K(X) U through the element's damping c = coef / X.
                     let el = elements[i].expect("assembled");
-                    let dcdx = -self.coef[i] / (x[i] * x[i]);
+                    let dcdx = -self.coef[i] / (used[i] * used[i]);
                     let (d11, d12) = el.d_dc(self.omega);
                     let gp = (d11 * ua + d12 * ub) * dcdx;
                     let gq = (d12 * ua + d11 * ub) * dcdx;
-                    // ∂X/∂(Re U, Im U) at each end: U / (2|U|).
-                    let unit = |v: C| {
-                        let m = abs(v);
-                        if m > 0.0 {
-                            [0.5 * v.re / m, 0.5 * v.im / m]
-                        } else {
-                            [0.0, 0.0]
-                        }
-                    };
-                    let (wa, wb) = (unit(ua), unit(ub));
-                    let outer = |blk: &mut [f64; 4], g: C, w: [f64; 2]| {
-                        blk[0] += g.re * w[0];
-                        blk[1] += g.re * w[1];
-                        blk[2] += g.im * w[0];
-                        blk[3] += g.im * w[1];
-                    };
-                    outer(&mut pp, gp, wa);
-                    outer(&mut pq, gp, wb);
-                    outer(&mut qp, gq, wa);
-                    outer(&mut qq, gq, wb);
+                    ra += gp * gap;
+                    rb += gq * gap;
+                    if moves {
+                        // B X': ∂X/∂(Re U, Im U) at each end is U / (2|U|).
+                        let unit = |v: C| {
+                            let m = abs(v);
+                            if m > 0.0 {
+                                [0.5 * v.re / m, 0.5 * v.im / m]
+                            } else {
+                                [0.0, 0.0]
+                            }
+                        };
+                        let (wa, wb) = (unit(ua), unit(ub));
+                        let outer = |blk: &mut [f64; 4], g: C, w: [f64; 2]| {
+                            blk[0] += g.re * w[0];
+                            blk[1] += g.re * w[1];
+                            blk[2] += g.im * w[0];
+                            blk[3] += g.im * w[1];
+                        };
+                        outer(&mut pp, gp, wa);
+                        outer(&mut pq, gp, wb);
+                        outer(&mut qp, gq, wa);
+                        outer(&mut qq, gq, wb);
+                    }
                 }
             }
             jac.link(p, pp, pq, qp, qq);
@@ -1054,5 +1095,112 @@ mod linear_at_nodes_tests {
                 "node {i}"
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod newton_tests {
+    use super::*;
+    use crate::engine::case::samples;
+
+    /// One Newton step on the whole chain of `sol` from `u0`, with the elements built at
+    /// `used` and the target amplitudes `target`.
+    fn step(case: &Case, sol: &WaveSolution, u0: &[C], used: &[f64], target: &[f64]) -> Vec<C> {
+        let opts = case.wave_options();
+        let (omega, delta) = (case.aot.omega(), case.aot.delta());
+        let coef: Vec<f64> = sol
+            .chain
+            .links
+            .iter()
+            .map(|l| match l {
+                Link::Bar(b) => {
+                    4.0 * case.well.friction_factor * b.q / (std::f64::consts::PI * omega)
+                }
+                _ => 0.0,
+            })
+            .collect();
+        let ctx = Ctx {
+            case,
+            chain: &sol.chain,
+            win: std::cell::Cell::new(Window::full(&sol.chain)),
+            coef: &coef,
+            visc: case.well.viscous_damping,
+            omega,
+            floor: opts.x_floor * delta,
+            purpose: Purpose::Answer,
+        };
+        let mut built = vec![f64::NAN; used.len()];
+        let mut elements = vec![None; used.len()];
+        ctx.build(used, &mut built, &mut elements);
+        let mut sys = System::new(&sol.chain);
+        let mut u = u0.to_vec();
+        assert!(ctx.newton_step(&mut sys, &built, target, &elements, &mut u));
+        u
+    }
+
+    fn amplitudes(sol: &WaveSolution, u: &[C], floor: f64) -> Vec<f64> {
+        (0..sol.chain.links.len())
+            .map(|i| (0.5 * (u[i].norm() + u[i + 1].norm())).max(floor))
+            .collect()
+    }
+
+    fn worst(a: &[C], b: &[C], delta: f64) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).norm() / delta)
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn newton_steps_are_quadratic_and_stale_elements_enter_to_second_order() {
+        let case = samples::baseline().validate().expect("valid");
+        let opts = WaveOptions {
+            element_length: 12.0,
+            tolerance: 1e-12,
+            ..case.wave_options()
+        };
+        let sol = solve(&case, &opts, None).expect("solves");
+        assert!(sol.convergence.converged);
+        let delta = case.aot.delta();
+        let floor = opts.x_floor * delta;
+        // A smooth perturbation of relative size eps where the string vibrates, the same
+        // on both nodes of a jump (they share an unknown).
+        let perturbed = |eps: f64| -> Vec<C> {
+            let mut p = C::new(0.0, 0.0);
+            (0..sol.u.len())
+                .map(|i| {
+                    if i == 0 || !matches!(sol.chain.links[i - 1], Link::Jump { .. }) {
+                        p = C::from_polar(eps * sol.u[i].norm(), sol.chain.nodes[i].s / 97.0);
+                    }
+                    sol.u[i] + p
+                })
+                .collect()
+        };
+        let mut errors = Vec::new();
+        for eps in [1e-3, 1e-4] {
+            let u0 = perturbed(eps);
+            let target = amplitudes(&sol, &u0, floor);
+            let consistent = step(&case, &sol, &u0, &target, &target);
+            let before = worst(&u0, &sol.u, delta);
+            let after = worst(&consistent, &sol.u, delta);
+            errors.push((before, after));
+            // Elements built at amplitudes off by a relative 1e-3 (as the partial rebuild
+            // leaves them): the step moves by far less than their first-order effect.
+            let stale: Vec<f64> = target
+                .iter()
+                .enumerate()
+                .map(|(i, x)| (x * (1.0 + 1e-3 * (i as f64 / 7.0).cos())).max(floor))
+                .collect();
+            let linearised = step(&case, &sol, &u0, &stale, &target);
+            let gap = worst(&linearised, &consistent, delta);
+            assert!(
+                gap < 1e-2 * before,
+                "eps {eps}: stale {gap:e}, step {before:e}"
+            );
+        }
+        // Quadratic: ten times closer before the step, about a hundred times after.
+        let (r1, r2) = (errors[0].1 / errors[0].0, errors[1].1 / errors[1].0);
+        assert!(errors[0].1 < 0.1 * errors[0].0, "{errors:?}");
+        assert!(r2 < 0.3 * r1, "not quadratic: {errors:?}");
     }
 }
