@@ -521,14 +521,18 @@ impl Ctx<'_> {
         }
     }
 
-    fn residual(&self, u: &[C], x: &[f64], delta: f64) -> f64 {
-        self.win
-            .get()
-            .links()
-            .filter(|&i| self.coef[i] > 0.0)
-            .map(|i| ((0.5 * (abs(u[i]) + abs(u[i + 1]))).max(self.floor) - x[i]).abs())
-            .fold(0.0, f64::max)
-            / delta
+    /// max |X(U) − built| / δ over the window, writing X(U) to `fresh` on the way (the
+    /// next step's target: one pass instead of two).
+    fn residual(&self, u: &[C], built: &[f64], delta: f64, fresh: &mut [f64]) -> f64 {
+        let mut worst = 0.0f64;
+        for i in self.win.get().links() {
+            if self.coef[i] > 0.0 {
+                let v = (0.5 * (abs(u[i]) + abs(u[i + 1]))).max(self.floor);
+                fresh[i] = v;
+                worst = worst.max((v - built[i]).abs());
+            }
+        }
+        worst / delta
     }
 
     /// Rebuild the elements whose amplitude changed since they were built.
@@ -621,26 +625,26 @@ impl Ctx<'_> {
         self.win.set(Window::around(u, delta));
         self.solve_linear(sys, elements, u)?;
         let mut iterations = 1;
-        let mut r = self.residual(u, used, delta);
+        // X(U) of the current U: the target of Newton's step and of the plain one.
+        let mut x_next = x.to_vec();
+        let mut r = self.residual(u, used, delta, &mut x_next);
+        let mut x_candidate = x_next.clone();
         let mut alt_used = used.clone();
         let mut alt_elements = elements.clone();
         let mut newton_trial = u.to_vec();
         let mut candidate = u.to_vec();
-        let mut x_next = x.to_vec();
         while iterations < opts.max_iterations {
             if r < opts.tolerance {
                 if self.win.get() == full || self.purpose == Purpose::Start {
                     break;
                 }
                 // Converged on the window: check the whole chain with one more solve.
-                r = self.solve_whole(sys, elements, u, used, delta)?;
+                r = self.solve_whole(sys, elements, u, used, delta, &mut x_next)?;
                 iterations += 1;
                 candidate.copy_from_slice(u);
                 newton_trial.copy_from_slice(u);
                 continue;
             }
-            // The Picard amplitudes X(U): the target of Newton's step and of the plain one.
-            self.amplitudes(u, &mut x_next);
             let mut accepted = false;
             // Outside the window u, candidate and newton_trial agree: copy the window only.
             let nodes = self.win.get().lo..=self.win.get().hi;
@@ -655,7 +659,7 @@ impl Ctx<'_> {
                     self.build(x, &mut alt_used, &mut alt_elements);
                     self.solve_linear(sys, &alt_elements, &mut candidate)?;
                     iterations += 1;
-                    let rn = self.residual(&candidate, &alt_used, delta);
+                    let rn = self.residual(&candidate, &alt_used, delta, &mut x_candidate);
                     if rn < r {
                         r = rn;
                         accepted = true;
@@ -666,16 +670,17 @@ impl Ctx<'_> {
                 self.build(&x_next, &mut alt_used, &mut alt_elements);
                 self.solve_linear(sys, &alt_elements, &mut candidate)?;
                 iterations += 1;
-                r = self.residual(&candidate, &alt_used, delta);
+                r = self.residual(&candidate, &alt_used, delta, &mut x_candidate);
             }
             // The new elements become current; the old ones are rebuilt on demand.
             u[nodes.clone()].copy_from_slice(&candidate[nodes]);
             std::mem::swap(used, &mut alt_used);
             std::mem::swap(elements, &mut alt_elements);
+            std::mem::swap(&mut x_next, &mut x_candidate);
         }
         if self.win.get() != full && self.purpose == Purpose::Answer {
             // Out of iterations on the window: report the residual of the whole chain.
-            r = self.solve_whole(sys, elements, u, used, delta)?;
+            r = self.solve_whole(sys, elements, u, used, delta, &mut x_next)?;
         }
         x.copy_from_slice(used);
         Ok(Convergence {
@@ -687,7 +692,7 @@ impl Ctx<'_> {
     }
 
     /// Widen the window to the whole chain, solve it with the current elements (built
-    /// with amplitudes `used`) and return its residual.
+    /// with amplitudes `used`) and return its residual (X(U) in `fresh`).
     fn solve_whole(
         &self,
         sys: &mut System,
@@ -695,10 +700,11 @@ impl Ctx<'_> {
         u: &mut [C],
         used: &[f64],
         delta: f64,
+        fresh: &mut [f64],
     ) -> Result<f64, WaveError> {
         self.win.set(Window::full(self.chain));
         self.solve_linear(sys, elements, u)?;
-        Ok(self.residual(u, used, delta))
+        Ok(self.residual(u, used, delta, fresh))
     }
 
     /// [`linear_solve`] on the current window.
