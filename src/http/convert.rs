@@ -520,28 +520,33 @@ pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station
     profile
         .stations
         .iter()
-        .map(|st| Station {
-            distance_from_bit: o.v(Q::Length, st.distance_from_bit),
-            distance_from_tool: o.v(Q::Length, st.distance_from_tool),
-            component: component_name(case, st.component),
-            side: st.side.map(|s| match s {
-                ESide::Below => Side::Below,
-                ESide::Above => Side::Above,
-            }),
-            displacement: o.v(Q::Displacement, st.displacement()),
-            phase: finite(st.phase_deg()),
-            velocity: o.v(Q::Velocity, st.velocity(w)),
-            acceleration: o.v(Q::Acceleration, st.acceleration(w)),
-            acceleration_g: finite(st.acceleration_g(w)),
-            axial_force: o.v(Q::Force, st.axial_force()),
-            // + 0.0: the bit's −WOB of 0 is written 0, not −0.
-            static_tension: profile.static_tension(st).map(|t| o.v(Q::Force, t) + 0.0),
-            normal_force: profile
-                .normal_force(case, st)
-                .map(|q| o.v(Q::ForcePerLength, q)),
-            peak_displacement: None,
-            mean_displacement: None,
-            peak_velocity: None,
+        .map(|st| {
+            // |U| once (a hypot), then the same products as Station's own methods.
+            let d = st.displacement();
+            let a = w * w * d;
+            Station {
+                distance_from_bit: o.v(Q::Length, st.distance_from_bit),
+                distance_from_tool: o.v(Q::Length, st.distance_from_tool),
+                component: component_name(case, st.component),
+                side: st.side.map(|s| match s {
+                    ESide::Below => Side::Below,
+                    ESide::Above => Side::Above,
+                }),
+                displacement: o.v(Q::Displacement, d),
+                phase: finite(st.phase_deg()),
+                velocity: o.v(Q::Velocity, w * d),
+                acceleration: o.v(Q::Acceleration, a),
+                acceleration_g: finite(a / crate::engine::units::G),
+                axial_force: o.v(Q::Force, st.axial_force()),
+                // + 0.0: the bit's −WOB of 0 is written 0, not −0.
+                static_tension: profile.static_tension(st).map(|t| o.v(Q::Force, t) + 0.0),
+                normal_force: profile
+                    .normal_force(case, st)
+                    .map(|q| o.v(Q::ForcePerLength, q)),
+                peak_displacement: None,
+                mean_displacement: None,
+                peak_velocity: None,
+            }
         })
         .collect()
 }
