@@ -339,9 +339,11 @@ fn solve_mesh(
 const REBUILD_RELATIVE: f64 = 1e-9;
 /// Relative change of an element's amplitude above which Newton's step rebuilds it for
 /// the linearisation point; smaller changes enter through ∂K/∂X, whose error is second
-/// order in them. On the 18-case suite 1e-2 kept the iteration counts of rebuilding
-/// every element (two cases needed one more step) and beat 1e-1, 1e-3 and 1e-4.
-const NEWTON_REBUILD: f64 = 1e-2;
+/// order in them. Against rebuilding every element (instructions): baseline −6 %,
+/// 18-case suite −7 %, uniform 1/2/4/16 km −5/−10/−8/−5 %. 1e-2 saved 1.5 % more on
+/// the baseline but cost 1 km +24 % (one more step, its first fell short of the
+/// tolerance); 1e-3 and 1e-4 saved less.
+const NEWTON_REBUILD: f64 = 3e-3;
 /// Ratio of element lengths between a mesh and the coarser one that starts it.
 const COARSENING: f64 = 4.0;
 /// Fewest elements a coarse starting mesh may have.
