@@ -50,6 +50,10 @@ pub const MAX_SURVEY_STATIONS: usize = 10_000;
 pub const MAX_ELEMENTS: usize = 200_000;
 /// Highest excitation frequency accepted, Hz (AOTs run at 5–30 Hz).
 pub const MAX_FREQUENCY: f64 = 1_000.0;
+/// Smallest stroke δ = ΔP A_p / k_s of the tool, m.
+pub const MIN_STROKE: f64 = 1e-9;
+/// Largest stroke δ of the tool, m.
+pub const MAX_STROKE: f64 = 1.0;
 /// Smallest steel section π/4 (od² − id²) of a component, m² (1 mm²).
 pub const MIN_SECTION_AREA: f64 = 1e-6;
 /// Slowest axial wave speed √(EA/m) of a component, m/s.
@@ -1014,6 +1018,17 @@ impl CaseSpec {
             a.frequency,
             MAX_FREQUENCY,
         );
+        let stroke = a.pressure_drop * a.pump_open_area / a.spring_rate;
+        if ok && !(MIN_STROKE..=MAX_STROKE).contains(&stroke) {
+            let msg = format!(
+                "the tool's stroke δ = pressure_drop × pump_open_area / spring_rate is {}, it must be in [{}, {}] (AOTs stroke a few mm)",
+                ck.show(Quantity::Displacement, stroke),
+                ck.show(Quantity::Displacement, MIN_STROKE),
+                ck.show(Quantity::Displacement, MAX_STROKE)
+            );
+            ck.fail("/aot/spring_rate", msg);
+            ok = false;
+        }
         let complete = components.len() == self.string.len();
         let mut position = f64::NAN;
         if let (Some(i), true) = (aot_index, complete) {
@@ -1617,6 +1632,20 @@ mod tests {
         assert!((case.aot.position - (c.start + c.length / 2.0)).abs() < 1e-12);
         assert_eq!(case.components[1].acceleration_limit_g, Some(20.0));
         assert_eq!(case.components[0].acceleration_limit_g, None);
+    }
+
+    #[test]
+    fn strokes_outside_a_nanometre_to_a_metre_are_refused() {
+        // Found by the decode fuzz (seed 33): a 1e-320 N/m spring made δ infinite.
+        for (k, dp) in [(1e-320, 1e5), (1e3, 1e9), (1e12, 1e-3)] {
+            let mut s = uniform(1000.0, 0.2);
+            s.aot.spring_rate = k;
+            s.aot.pressure_drop = dp;
+            assert_eq!(pointers(&s), ["/aot/spring_rate"], "k {k}, ΔP {dp}");
+        }
+        let mut s = uniform(1000.0, 0.2);
+        s.aot.spring_rate = 1e5;
+        assert!(s.validate().is_ok(), "a soft 1e5 N/m spring: δ 0.59 m");
     }
 
     #[test]
