@@ -552,6 +552,8 @@ pub struct Case {
     pub spacing: f64,
     /// Explicit stations, m.
     pub points: Option<Vec<f64>>,
+    /// The units the request gave its values in: messages quote values in them.
+    pub units: UnitSystem,
 }
 
 impl Case {
@@ -796,6 +798,7 @@ impl CaseSpec {
             model: model.expect("checked"),
             spacing,
             points,
+            units,
         };
         case.refresh_soft_string()?;
         Ok(case)

@@ -455,22 +455,36 @@ pub fn moved_case(case: &Case, position: f64) -> Result<Case, String> {
     let tool = &case.components[case.aot_index];
     let t = tool.length;
     let offset = case.aot.position - tool.start;
+    // Distances in the request's units, to the thousandth (mm or 0.001 ft).
+    let len = |v: f64| {
+        let x = case.units.from_si(Quantity::Length, v);
+        format!(
+            "{} {}",
+            (x * 1e3).round() / 1e3,
+            Quantity::Length.symbol(case.units)
+        )
+    };
     if !position.is_finite() || position < 0.0 || position > length {
         return Err(format!(
-            "off the string: position {position} m is outside the string (0 to {length} m from the bit)"
+            "off the string: position {} is outside the string ({} to {} from the bit)",
+            len(position),
+            len(0.0),
+            len(length)
         ));
     }
     let x = position - offset;
     if x < -JOINT_SNAP {
         return Err(format!(
-            "off the string: the tool's lower end would be {:.3} m below the bit (the excitation point is {offset:.3} m above the tool's lower end)",
-            -x
+            "off the string: the tool's lower end would be {} below the bit (the excitation point is {} above the tool's lower end)",
+            len(-x),
+            len(offset)
         ));
     }
     if x + t > length + JOINT_SNAP {
         return Err(format!(
-            "past the top: the tool's upper end would be at {:.3} m, above the top of the string ({length:.3} m)",
-            x + t
+            "past the top: the tool's upper end would be at {}, above the top of the string ({})",
+            len(x + t),
+            len(length)
         ));
     }
     let bit = (case.aot_index > 0).then(|| case.components[0].name.clone());
@@ -496,7 +510,7 @@ pub fn moved_case(case: &Case, position: f64) -> Result<Case, String> {
     } else if (host.end() - x).abs() <= JOINT_SNAP {
         (h + 1, None, None)
     } else {
-        let span = format!("{:.3} to {:.3} m", host.start, host.end());
+        let span = format!("{} to {}", len(host.start), len(host.end()));
         let name = &host.name;
         if bit.is_some() && h == 0 {
             return Err(format!(
@@ -1175,6 +1189,29 @@ mod tests {
         let top = moved_case(&case, l - t + offset).unwrap();
         assert_eq!(top.aot_index, top.components.len() - 1);
         check_moved(&case, &top).unwrap();
+    }
+
+    #[test]
+    fn reasons_quote_distances_in_the_requests_units() {
+        let si = baseline().validate().unwrap();
+        let field = baseline()
+            .validate_in(crate::engine::units::UnitSystem::Field)
+            .unwrap();
+        let l = si.length();
+        let off = moved_case(&si, l + 1.0).unwrap_err();
+        assert!(
+            off.contains("position 4028.1 m") && off.contains("0 m to 4027.1 m"),
+            "{off}"
+        );
+        let off = moved_case(&field, l + 1.0).unwrap_err();
+        // 4028.1 m and 4027.1 m in feet, to the thousandth.
+        assert!(
+            off.contains("position 13215.551 ft") && off.contains("0 ft to 13212.27 ft"),
+            "{off}"
+        );
+        let offset = si.aot.position - si.components[si.aot_index].start;
+        let motor = moved_case(&field, 3.0 + offset).unwrap_err();
+        assert!(motor.contains("(0.853 ft to 26.148 ft)"), "{motor}");
     }
 
     #[test]
