@@ -1021,7 +1021,14 @@ impl CaseSpec {
             a.frequency,
             MAX_FREQUENCY,
         );
-        let stroke = a.pressure_drop * a.pump_open_area / a.spring_rate;
+        let mut aot = Aot {
+            spring_rate: a.spring_rate,
+            pump_open_area: a.pump_open_area,
+            pressure_drop: a.pressure_drop,
+            frequency: a.frequency,
+            position: f64::NAN,
+        };
+        let stroke = aot.delta();
         if ok && !(MIN_STROKE..=MAX_STROKE).contains(&stroke) {
             let msg = format!(
                 "the tool's stroke δ = pressure_drop × pump_open_area / spring_rate is {}, it must be in [{}, {}] (AOTs stroke a few mm)",
@@ -1061,13 +1068,8 @@ impl CaseSpec {
             }
             position = position.clamp(c.start, c.end());
         }
-        ok.then_some(Aot {
-            spring_rate: a.spring_rate,
-            pump_open_area: a.pump_open_area,
-            pressure_drop: a.pressure_drop,
-            frequency: a.frequency,
-            position,
-        })
+        aot.position = position;
+        ok.then_some(aot)
     }
 
     /// Operating parameters for a structure-only case: k_s is checked in force mode
