@@ -765,7 +765,7 @@ impl Ctx<'_> {
         for i in win.links() {
             let (p, q) = (sys.dof[i] - dlo, sys.dof[i + 1] - dlo);
             let (ua, ub) = (u[i], u[i + 1]);
-            let (k11, k12, ra, rb) = match chain.links[i] {
+            let (k11, k12, mut ra, mut rb) = match chain.links[i] {
                 Link::Bar(_) => {
                     let el = elements[i].expect("assembled");
                     (
@@ -784,7 +784,6 @@ impl Ctx<'_> {
             debug_assert_eq!(q, p + 1, "links couple consecutive unknowns");
             let (mut pp, mut pq) = (real(k11), real(k12));
             let (mut qp, mut qq) = (pq, pp);
-            let (mut ra, mut rb) = (ra, rb);
             if let Link::Bar(_) = chain.links[i] {
                 let xa = 0.5 * (abs(ua) + abs(ub));
                 let gap = target[i] - used[i];
