@@ -38,7 +38,7 @@ pub struct Config {
         global = true
     )]
     pub request_timeout_secs: u64,
-    /// Computations run at once on the blocking pool (default: the number of cores).
+    /// Compute threads: computations run at once (default: the number of cores).
     #[arg(long, env = "AOSD_COMPUTE_CONCURRENCY", global = true)]
     pub compute_concurrency: Option<usize>,
     /// Computations allowed to wait for a slot; past it, 503 with Retry-After.

@@ -54,7 +54,7 @@ pub struct Metrics {
     /// decrements it when it ends, also when its client has gone).
     pub in_flight: std::sync::Arc<AtomicI64>,
     /// Computations waiting for a slot.
-    pub waiting: AtomicI64,
+    pub waiting: std::sync::Arc<AtomicI64>,
     rejected: Mutex<u64>,
 }
 

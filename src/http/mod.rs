@@ -13,6 +13,7 @@ pub mod handlers;
 pub mod metrics;
 pub mod middleware;
 pub mod negotiate;
+pub mod pool;
 pub mod ratelimit;
 pub mod render;
 pub mod router;

@@ -1,16 +1,17 @@
-//! Shared state and the one way CPU work runs: on the blocking pool, behind a
-//! concurrency limit with a bounded queue, so health checks stay fast under load and a
+//! Shared state and the one way CPU work runs: on the compute pool's threads, behind a
+//! bounded queue, so health checks (on the async runtime) stay fast under load and a
 //! burst past the limit gets 503 + Retry-After instead of an unbounded queue.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use tokio::sync::Semaphore;
+use std::panic::AssertUnwindSafe;
 
 use super::config::Config;
 use super::error::ApiError;
 use super::metrics::Metrics;
+use super::pool::ComputePool;
 
 /// Everything handlers share.
 pub struct AppState {
@@ -18,8 +19,8 @@ pub struct AppState {
     pub config: Config,
     /// Metrics.
     pub metrics: Metrics,
-    /// Computation slots.
-    slots: Arc<Semaphore>,
+    /// The threads computations run on.
+    pool: ComputePool,
     /// The bearer token, when auth is on.
     pub token: Option<String>,
     /// Per-client rate limiter, when on.
@@ -47,7 +48,7 @@ impl AppState {
         let limiter = (config.rate_limit > 0)
             .then(|| super::ratelimit::RateLimiter::new(config.rate_limit, config.rate_burst));
         Arc::new(AppState {
-            slots: Arc::new(Semaphore::new(config.concurrency())),
+            pool: ComputePool::new(config.concurrency(), config.max_queue),
             metrics: Metrics::default(),
             token,
             limiter,
@@ -56,61 +57,62 @@ impl AppState {
         })
     }
 
-    /// Run `work` on the blocking pool when a slot is free. `work` gets a flag that turns
-    /// true if the client disconnects. `kind` labels the solver-time metric.
+    /// Run `work` on the compute pool, or refuse it with 503 when every thread is busy
+    /// and the queue is full. `work` gets a flag that turns true if the client
+    /// disconnects; a job whose client left while it waited is not started. `kind`
+    /// labels the solver-time metric.
     pub async fn compute<T, F>(&self, kind: &'static str, work: F) -> Result<T, ApiError>
     where
         T: Send + 'static,
         F: FnOnce(&AtomicBool) -> T + Send + 'static,
     {
-        let waiting = self.metrics.waiting.fetch_add(1, Ordering::SeqCst) + 1;
-        let queue = self.config.max_queue as i64;
-        let _waiting = scopeguard(|| {
-            self.metrics.waiting.fetch_sub(1, Ordering::SeqCst);
-        });
-        let permit = match self.slots.clone().try_acquire_owned() {
-            Ok(p) => p,
-            Err(_) if waiting > queue => {
-                self.metrics.rejected();
-                return Err(ApiError::Overloaded(
-                    format!(
-                        "all {} computation slots are busy and {queue} requests are already waiting",
-                        self.config.concurrency()
-                    ),
-                    1,
-                ));
-            }
-            Err(_) => self
-                .slots
-                .clone()
-                .acquire_owned()
-                .await
-                .map_err(|_| ApiError::Internal)?,
-        };
-        drop(_waiting);
         let cancel = Arc::new(AtomicBool::new(false));
         let _guard = CancelOnDrop(cancel.clone());
-        // Counted until the work itself ends: a dropped request (client gone, timeout)
-        // does not stop work that does not check `cancel`, and it keeps its slot.
-        self.metrics.in_flight.fetch_add(1, Ordering::SeqCst);
+        let (tx, rx) = tokio::sync::oneshot::channel();
+        let waiting = self.metrics.waiting.clone();
         let in_flight = self.metrics.in_flight.clone();
-        let in_flight = scopeguard(move || {
-            in_flight.fetch_sub(1, Ordering::SeqCst);
-        });
         let span = tracing::Span::current();
-        let started = Instant::now();
-        let result = tokio::task::spawn_blocking(move || {
-            let _permit = permit;
-            let _in_flight = in_flight;
+        let job = Box::new(move || {
+            waiting.fetch_sub(1, Ordering::SeqCst);
+            if cancel.load(Ordering::Relaxed) {
+                return;
+            }
+            // Counted until the work itself ends: a dropped request (client gone,
+            // timeout) does not stop work that does not check `cancel`.
+            in_flight.fetch_add(1, Ordering::SeqCst);
+            let _in_flight = scopeguard(|| {
+                in_flight.fetch_sub(1, Ordering::SeqCst);
+            });
             let _enter = span.enter();
-            work(&cancel)
-        })
-        .await;
-        self.metrics.solver(kind, started.elapsed().as_secs_f64());
-        result.map_err(|e| {
-            tracing::error!(error = %e, kind, "computation panicked");
-            ApiError::Internal
-        })
+            let started = Instant::now();
+            let result = std::panic::catch_unwind(AssertUnwindSafe(|| work(&cancel)));
+            let _ = tx.send((result, started.elapsed()));
+        });
+        self.metrics.waiting.fetch_add(1, Ordering::SeqCst);
+        if self.pool.submit(job).is_err() {
+            self.metrics.waiting.fetch_sub(1, Ordering::SeqCst);
+            self.metrics.rejected();
+            return Err(ApiError::Overloaded(
+                format!(
+                    "all {} computation slots are busy and {} requests are already waiting",
+                    self.pool.threads(),
+                    self.config.max_queue
+                ),
+                1,
+            ));
+        }
+        match rx.await {
+            Ok((Ok(value), took)) => {
+                self.metrics.solver(kind, took.as_secs_f64());
+                Ok(value)
+            }
+            Ok((Err(_), _)) => {
+                tracing::error!(kind, "computation panicked");
+                Err(ApiError::Internal)
+            }
+            // The job was dropped unrun: only when the pool shuts down under it.
+            Err(_) => Err(ApiError::Internal),
+        }
     }
 }
 
@@ -123,4 +125,49 @@ fn scopeguard<F: FnMut()>(f: F) -> impl Drop {
         }
     }
     Guard(f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn a_computation_whose_client_left_while_it_waited_is_not_started() {
+        let config = Config {
+            compute_concurrency: Some(1),
+            ..Default::default()
+        };
+        let app = AppState::new(config, None);
+        let (release, hold) = std::sync::mpsc::channel::<()>();
+        let first = {
+            let app = app.clone();
+            tokio::spawn(async move {
+                app.compute("test", move |_| {
+                    hold.recv().unwrap();
+                    1
+                })
+                .await
+            })
+        };
+        while app.metrics.in_flight.load(Ordering::SeqCst) == 0 {
+            tokio::time::sleep(Duration::from_millis(1)).await;
+        }
+        let ran = Arc::new(AtomicBool::new(false));
+        let flag = ran.clone();
+        let second = app.compute("test", move |_| flag.store(true, Ordering::SeqCst));
+        // The client gives up while the one thread is busy: its future is dropped.
+        assert!(
+            tokio::time::timeout(Duration::from_millis(20), second)
+                .await
+                .is_err()
+        );
+        release.send(()).unwrap();
+        assert_eq!(first.await.unwrap().unwrap(), 1);
+        // The queue is FIFO: once a later job has run, the abandoned one was taken.
+        assert_eq!(app.compute("test", |_| 3).await.unwrap(), 3);
+        assert!(!ran.load(Ordering::SeqCst));
+        assert_eq!(app.metrics.waiting.load(Ordering::SeqCst), 0);
+        assert_eq!(app.metrics.in_flight.load(Ordering::SeqCst), 0);
+    }
 }

@@ -67,6 +67,62 @@ async fn healthz_stays_fast_while_heavy_requests_run() {
     );
 }
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn past_the_compute_queue_a_request_gets_503_with_retry_after() {
+    // One compute thread and one place in its queue: of six heavy requests sent at
+    // once, the first runs, the next waits and the rest are refused.
+    let config = aosd::http::config::Config {
+        compute_concurrency: Some(1),
+        max_queue: 1,
+        reply_cache: 0,
+        ..Default::default()
+    };
+    let app = spawn_with(config).await;
+    let mut case = app.example("aot3-baseline").await;
+    case["model"]["element_length"] = serde_json::json!(0.2);
+    let mut sent = Vec::new();
+    for k in 0..6 {
+        let c = app.client.clone();
+        let url = app.url("/v1/response");
+        let mut body = case.clone();
+        body["aot"]["frequency"] = serde_json::json!(19.0 + 0.01 * f64::from(k));
+        sent.push(tokio::spawn(async move {
+            c.post(url).json(&body).send().await.unwrap()
+        }));
+    }
+    let (mut ok, mut refused) = (0, 0);
+    for h in sent {
+        let res = h.await.unwrap();
+        match res.status().as_u16() {
+            200 => ok += 1,
+            503 => {
+                refused += 1;
+                let retry = res
+                    .headers()
+                    .get("retry-after")
+                    .expect("Retry-After on 503");
+                assert!(retry.to_str().unwrap().parse::<u64>().unwrap() >= 1);
+                let (_, body, pointers) = problem(res).await;
+                assert!(pointers.is_empty());
+                let detail = body["detail"].as_str().unwrap();
+                assert!(detail.contains("busy"), "{detail}");
+            }
+            s => panic!("status {s}"),
+        }
+    }
+    assert!(ok >= 2 && refused >= 1, "{ok} answered, {refused} refused");
+    let metrics = app.get("/metrics").await.text().await.unwrap();
+    let rejected: u64 = metrics
+        .lines()
+        .find_map(|l| l.strip_prefix("aosd_computations_rejected_total "))
+        .expect("rejected counter")
+        .parse()
+        .unwrap();
+    assert_eq!(rejected, refused);
+    // The pool is free again afterwards.
+    assert_eq!(app.post_json("/v1/response", &case).await.status(), 200);
+}
+
 #[tokio::test]
 async fn a_client_over_its_rate_gets_429_with_retry_after_and_health_is_not_limited() {
     let config = aosd::http::config::Config {
