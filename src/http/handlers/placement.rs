@@ -1,5 +1,6 @@
 //! `POST /v1/placement`: scan tool positions and rank them.
 
+use crate::http::cache::Cached;
 use axum::extract::State;
 use axum::http::HeaderMap;
 use axum::response::Response;
@@ -111,25 +112,24 @@ pub async fn post_placement(
     );
     let app2 = app.clone();
     cached(&app, "/v1/placement", repr, body_in.raw, || async move {
-        let (case, result) = app2
-            .compute("placement", move |cancel| {
-                let r = placement::scan_with(&case, &scan, &criteria, threads, Some(cancel));
-                (case, r)
-            })
-            .await?;
-        if result.cancelled {
-            // Never remember a partial scan.
-            return Err(ApiError::Overloaded("the scan was cancelled".into(), 1));
-        }
-        Ok(body(
-            repr,
-            || {
-                serde_json::to_vec(&convert::placement_body(&case, &result, units))
-                    .unwrap_or_default()
-            },
-            || render::placement_csv(&result, sys),
-            || render::placement_svg(&case, &result, sys),
-        ))
+        // Rendered on the compute pool too: the async workers are kept for I/O.
+        app2.compute("placement", move |cancel| -> Result<Cached, ApiError> {
+            let result = placement::scan_with(&case, &scan, &criteria, threads, Some(cancel));
+            if result.cancelled {
+                // Never remember a partial scan.
+                return Err(ApiError::Overloaded("the scan was cancelled".into(), 1));
+            }
+            Ok(body(
+                repr,
+                || {
+                    serde_json::to_vec(&convert::placement_body(&case, &result, units))
+                        .unwrap_or_default()
+                },
+                || render::placement_csv(&result, sys),
+                || render::placement_svg(&case, &result, sys),
+            ))
+        })
+        .await?
     })
     .await
 }

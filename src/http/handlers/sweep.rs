@@ -1,5 +1,6 @@
 //! `POST /v1/sweep`: amplitude at chosen stations against frequency.
 
+use crate::http::cache::Cached;
 use axum::extract::State;
 use axum::http::HeaderMap;
 use axum::response::Response;
@@ -39,24 +40,24 @@ pub async fn post_sweep(
     let (case, s) = prepare(&req)?;
     let app2 = app.clone();
     cached(&app, "/v1/sweep", repr, body_in.raw, || async move {
-        let (s2, result) = app2
-            .compute("sweep", move |cancel| {
-                let r = sweep::sweep_with(&case, &s, Some(cancel));
-                (s, r)
-            })
-            .await?;
-        let result = result.map_err(|e| ApiError::Unsolvable(e.to_string()))?;
-        if result.cancelled {
-            // Never remember a partial sweep.
-            return Err(ApiError::Overloaded("the sweep was cancelled".into(), 1));
-        }
-        let sys = units.system();
-        Ok(body(
-            repr,
-            || serde_json::to_vec(&convert::sweep_body(&result, &s2, units)).unwrap_or_default(),
-            || render::sweep_csv(&result, &s2.observe, sys),
-            || render::sweep_svg(&result, &s2.observe, sys),
-        ))
+        // Rendered on the compute pool too: a sweep's reply can be large, and the
+        // async workers are kept for I/O.
+        app2.compute("sweep", move |cancel| -> Result<Cached, ApiError> {
+            let result = sweep::sweep_with(&case, &s, Some(cancel))
+                .map_err(|e| ApiError::Unsolvable(e.to_string()))?;
+            if result.cancelled {
+                // Never remember a partial sweep.
+                return Err(ApiError::Overloaded("the sweep was cancelled".into(), 1));
+            }
+            let sys = units.system();
+            Ok(body(
+                repr,
+                || serde_json::to_vec(&convert::sweep_body(&result, &s, units)).unwrap_or_default(),
+                || render::sweep_csv(&result, &s.observe, sys),
+                || render::sweep_svg(&result, &s.observe, sys),
+            ))
+        })
+        .await?
     })
     .await
 }
