@@ -77,16 +77,19 @@ impl AppState {
             if cancel.load(Ordering::Relaxed) {
                 return;
             }
-            // Counted until the work itself ends: a dropped request (client gone,
-            // timeout) does not stop work that does not check `cancel`.
-            in_flight.fetch_add(1, Ordering::SeqCst);
-            let _in_flight = scopeguard(|| {
-                in_flight.fetch_sub(1, Ordering::SeqCst);
-            });
-            let _enter = span.enter();
-            let started = Instant::now();
-            let result = std::panic::catch_unwind(AssertUnwindSafe(|| work(&cancel)));
-            let _ = tx.send((result, started.elapsed()));
+            let reply = {
+                // Counted until the work itself ends: a dropped request (client gone,
+                // timeout) does not stop work that does not check `cancel`.
+                in_flight.fetch_add(1, Ordering::SeqCst);
+                let _in_flight = scopeguard(|| {
+                    in_flight.fetch_sub(1, Ordering::SeqCst);
+                });
+                let _enter = span.enter();
+                let started = Instant::now();
+                let result = std::panic::catch_unwind(AssertUnwindSafe(|| work(&cancel)));
+                (result, started.elapsed())
+            };
+            let _ = tx.send(reply);
         });
         self.metrics.waiting.fetch_add(1, Ordering::SeqCst);
         if self.pool.submit(job).is_err() {
