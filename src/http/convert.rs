@@ -290,8 +290,8 @@ pub fn well_static(case: &ec::Case, profile: &Profile, units: Units) -> Option<W
     let o = Out(units.system());
     let free = ss.free_weight;
     let wob = case.well.weight_on_bit;
-    // The soft string's own elements; else every component's middle and every station
-    // (along a survey q_N varies inside a component).
+    // The soft string's own elements; else every component's middle and, where q_N
+    // varies inside a component (along a survey), every station in it.
     let max_q = match &case.well.soft_string {
         Some(ss) => ss
             .segments
@@ -303,8 +303,9 @@ pub fn well_static(case: &ec::Case, profile: &Profile, units: Units) -> Option<W
             .iter()
             .map(|c| case.normal_force(c, c.start + 0.5 * c.length))
             .chain(profile.stations.iter().filter_map(|st| {
-                st.component
-                    .map(|c| case.normal_force(&case.components[c], st.distance_from_bit))
+                let c = &case.components[st.component?];
+                case.normal_force_varies(c)
+                    .then(|| case.normal_force(c, st.distance_from_bit))
             }))
             .fold(0.0, f64::max),
     };
@@ -506,17 +507,28 @@ fn wave_solver(r: &SolverReport) -> Solver {
     }
 }
 
-/// The component name of a station.
-pub fn component_name(case: &ec::Case, index: Option<usize>) -> String {
-    index
-        .and_then(|i| case.components.get(i))
-        .map_or_else(|| "paper bar".to_string(), |c| c.name.clone())
-}
-
 /// The profile's stations in the reply's units.
 pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station> {
     let o = Out(units.system());
     let w = profile.omega;
+    // Each component's name once, shared by its stations.
+    let names: Vec<std::sync::Arc<str>> = case
+        .components
+        .iter()
+        .map(|c| c.name.as_str().into())
+        .collect();
+    let paper_bar: std::sync::Arc<str> = "paper bar".into();
+    // q_N of a component it does not vary along, once (a sine per station otherwise).
+    let fixed: Vec<Option<f64>> = case
+        .components
+        .iter()
+        .map(|c| (!case.normal_force_varies(c)).then(|| case.normal_force(c, c.start)))
+        .collect();
+    let normal_force =
+        |st: &crate::engine::response::Station| match st.component.and_then(|i| fixed.get(i)) {
+            Some(Some(q)) if !matches!(case.model, ec::Model::Paper(_)) => Some(*q),
+            _ => profile.normal_force(case, st),
+        };
     profile
         .stations
         .iter()
@@ -527,7 +539,11 @@ pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station
             Station {
                 distance_from_bit: o.v(Q::Length, st.distance_from_bit),
                 distance_from_tool: o.v(Q::Length, st.distance_from_tool),
-                component: component_name(case, st.component),
+                component: st
+                    .component
+                    .and_then(|i| names.get(i))
+                    .unwrap_or(&paper_bar)
+                    .clone(),
                 side: st.side.map(|s| match s {
                     ESide::Below => Side::Below,
                     ESide::Above => Side::Above,
@@ -540,9 +556,7 @@ pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station
                 axial_force: o.v(Q::Force, st.axial_force()),
                 // + 0.0: the bit's −WOB of 0 is written 0, not −0.
                 static_tension: profile.static_tension(st).map(|t| o.v(Q::Force, t) + 0.0),
-                normal_force: profile
-                    .normal_force(case, st)
-                    .map(|q| o.v(Q::ForcePerLength, q)),
+                normal_force: normal_force(st).map(|q| o.v(Q::ForcePerLength, q)),
                 peak_displacement: None,
                 mean_displacement: None,
                 peak_velocity: None,

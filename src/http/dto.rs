@@ -450,7 +450,9 @@ pub struct Station {
     /// Signed distance from the excitation point, + up-hole: m | ft.
     pub distance_from_tool: f64,
     /// Component name (`paper bar` for the paper model).
-    pub component: String,
+    // Shared: a reply names each component at hundreds of stations.
+    #[schema(value_type = String)]
+    pub component: std::sync::Arc<str>,
     /// Where the displacement jumps (tool, springs): which side this station is.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub side: Option<Side>,

@@ -6,6 +6,8 @@
 //! derived `Serialize` of [`Station`] (the tests compare them), with the names as
 //! literals and the numbers through serde_json's own formatter.
 
+use std::ops::Range;
+
 use serde::Serialize;
 use serde_json::ser::{CompactFormatter, Formatter};
 
@@ -14,22 +16,35 @@ use super::dto::{Side, Station};
 /// The JSON array of `stations`, byte for byte what `serde_json::to_vec` writes.
 pub fn write(out: &mut Vec<u8>, stations: &[Station]) {
     out.push(b'[');
+    // The last name written and where: runs of stations share a component.
+    let mut last: Option<(&str, Range<usize>)> = None;
     for (i, s) in stations.iter().enumerate() {
         if i > 0 {
             out.push(b',');
         }
-        station(out, s);
+        station(out, s, &mut last);
     }
     out.push(b']');
 }
 
-fn station(out: &mut Vec<u8>, s: &Station) {
+fn station<'a>(out: &mut Vec<u8>, s: &'a Station, last: &mut Option<(&'a str, Range<usize>)>) {
     number(out, b"{\"distance_from_bit\":", s.distance_from_bit);
     number(out, b",\"distance_from_tool\":", s.distance_from_tool);
     out.extend_from_slice(b",\"component\":");
-    // Names are the one free text: serde_json escapes them.
-    if serde_json::to_writer(&mut *out, &s.component).is_err() {
-        out.extend_from_slice(b"\"\"");
+    match last {
+        Some((name, at)) if *name == &*s.component => {
+            let at = at.clone();
+            out.extend_from_within(at);
+        }
+        _ => {
+            // Names are the one free text: serde_json escapes them.
+            let start = out.len();
+            if serde_json::to_writer(&mut *out, &*s.component).is_err() {
+                out.truncate(start);
+                out.extend_from_slice(b"\"\"");
+            }
+            *last = Some((&s.component, start..out.len()));
+        }
     }
     match s.side {
         Some(Side::Below) => out.extend_from_slice(b",\"side\":\"below\""),
@@ -103,7 +118,7 @@ mod tests {
                 "2 x NMDC",
                 "a \"quoted\" name\\ with\ttab",
                 "Bohrstange ÄÖÜ ✓",
-            ][k % 3]
+            ][k / 2 % 3]
                 .into(),
             side: [None, Some(Side::Below), Some(Side::Above)][k % 3],
             displacement: 0.0025220498980711515 / (1.0 + f),
