@@ -347,9 +347,15 @@ impl SoftStringModel {
             .map(|p| hole - p.md)
             .filter(|&s| s > 1e-9 && s < length - 1e-9)
             .collect();
+        // About one element per max_segment plus the cuts (capped: a tiny max_segment
+        // only grows the vectors as it goes).
+        let expected = ((length / max_segment).min(1e6) as usize)
+            + case.components.len()
+            + station_s.len()
+            + 2;
         let mut model = SoftStringModel {
-            nodes: Vec::new(),
-            segments: Vec::new(),
+            nodes: Vec::with_capacity(expected),
+            segments: Vec::with_capacity(expected),
             points: Vec::new(),
             friction_factor: case.well.friction_factor,
         };
