@@ -516,10 +516,15 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     fn amplitudes(&self, u: &[C], x: &mut [f64]) {
-        for i in self.win.get().links() {
+        let links = self.win.get().links();
+        // |U| once per node: each is the end of two links.
+        let mut below = abs(u[links.start]);
+        for i in links {
+            let above = abs(u[i + 1]);
             if self.coef[i] > 0.0 {
-                x[i] = (0.5 * (abs(u[i]) + abs(u[i + 1]))).max(self.floor);
+                x[i] = (0.5 * (below + above)).max(self.floor);
             }
+            below = above;
         }
     }
 
@@ -527,12 +532,16 @@ impl Ctx<'_> {
     /// next step's target: one pass instead of two).
     fn residual(&self, u: &[C], built: &[f64], delta: f64, fresh: &mut [f64]) -> f64 {
         let mut worst = 0.0f64;
-        for i in self.win.get().links() {
+        let links = self.win.get().links();
+        let mut below = abs(u[links.start]);
+        for i in links {
+            let above = abs(u[i + 1]);
             if self.coef[i] > 0.0 {
-                let v = (0.5 * (abs(u[i]) + abs(u[i + 1]))).max(self.floor);
+                let v = (0.5 * (below + above)).max(self.floor);
                 fresh[i] = v;
                 worst = worst.max((v - built[i]).abs());
             }
+            below = above;
         }
         worst / delta
     }
