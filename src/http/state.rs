@@ -173,4 +173,19 @@ mod tests {
         assert_eq!(app.metrics.waiting.load(Ordering::SeqCst), 0);
         assert_eq!(app.metrics.in_flight.load(Ordering::SeqCst), 0);
     }
+
+    #[tokio::test]
+    async fn a_panicking_computation_is_an_internal_error_and_the_pool_goes_on() {
+        let config = Config {
+            compute_concurrency: Some(1),
+            ..Default::default()
+        };
+        let app = AppState::new(config, None);
+        let failed = app
+            .compute("test", |_| -> u8 { panic!("a solver bug") })
+            .await;
+        assert!(matches!(failed, Err(ApiError::Internal)), "{failed:?}");
+        assert_eq!(app.compute("test", |_| 7).await.unwrap(), 7);
+        assert_eq!(app.metrics.in_flight.load(Ordering::SeqCst), 0);
+    }
 }
