@@ -51,7 +51,12 @@ fn main() -> std::process::ExitCode {
         }
         Command::Serve => {
             init_tracing(cli.config.log_format);
-            let runtime = match tokio::runtime::Runtime::new() {
+            let runtime = tokio::runtime::Builder::new_multi_thread()
+                .worker_threads(cli.config.io_threads())
+                .thread_name("aosd-io")
+                .enable_all()
+                .build();
+            let runtime = match runtime {
                 Ok(r) => r,
                 Err(e) => {
                     eprintln!("aosd: cannot start the runtime: {e}");
