@@ -2,11 +2,10 @@
 //! bounded queue, so health checks (on the async runtime) stay fast under load and a
 //! burst past the limit gets 503 + Retry-After instead of an unbounded queue.
 
+use std::panic::AssertUnwindSafe;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
-
-use std::panic::AssertUnwindSafe;
 
 use super::config::Config;
 use super::error::ApiError;

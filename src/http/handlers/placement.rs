@@ -1,6 +1,5 @@
 //! `POST /v1/placement`: scan tool positions and rank them.
 
-use crate::http::cache::Cached;
 use axum::extract::State;
 use axum::http::HeaderMap;
 use axum::response::Response;
@@ -8,6 +7,7 @@ use axum::response::Response;
 use crate::engine::case::{Case, Violation};
 use crate::engine::placement::{self, Criteria, RankBy, Scan};
 use crate::engine::units::Quantity as Q;
+use crate::http::cache::Cached;
 use crate::http::convert::{self, CaseParts};
 use crate::http::dto::{PlacementBody, PlacementRequest, Problem, RankByType};
 use crate::http::error::{ApiBody, ApiError};

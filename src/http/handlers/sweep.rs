@@ -1,12 +1,12 @@
 //! `POST /v1/sweep`: amplitude at chosen stations against frequency.
 
-use crate::http::cache::Cached;
 use axum::extract::State;
 use axum::http::HeaderMap;
 use axum::response::Response;
 
 use crate::engine::case::Case;
 use crate::engine::sweep::{self, SweepSpec};
+use crate::http::cache::Cached;
 use crate::http::convert::{self, CaseParts};
 use crate::http::dto::{Problem, SweepBody, SweepRequest};
 use crate::http::error::{ApiBody, ApiError};
