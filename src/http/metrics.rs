@@ -50,11 +50,9 @@ pub struct Metrics {
     requests: Mutex<BTreeMap<(String, String, u16), u64>>,
     latency: Mutex<BTreeMap<String, Histogram>>,
     solver: Mutex<BTreeMap<String, Histogram>>,
-    /// Computations running on the blocking pool (shared with the running work, which
+    /// Computations running on the compute pool (shared with the running work, which
     /// decrements it when it ends, also when its client has gone).
     pub in_flight: std::sync::Arc<AtomicI64>,
-    /// Computations waiting for a slot.
-    pub waiting: std::sync::Arc<AtomicI64>,
     rejected: Mutex<u64>,
 }
 
@@ -84,8 +82,8 @@ impl Metrics {
         }
     }
 
-    /// Prometheus text exposition format 0.0.4.
-    pub fn render(&self) -> String {
+    /// Prometheus text exposition format 0.0.4; `waiting` is the compute pool's queue.
+    pub fn render(&self, waiting: usize) -> String {
         let mut out = String::new();
         out.push_str(
             "# HELP aosd_http_requests_total HTTP requests by route, method and status.\n",
@@ -131,11 +129,7 @@ impl Metrics {
         );
         out.push_str("# HELP aosd_computations_waiting Computations waiting for a slot.\n");
         out.push_str("# TYPE aosd_computations_waiting gauge\n");
-        let _ = writeln!(
-            out,
-            "aosd_computations_waiting {}",
-            self.waiting.load(Ordering::Relaxed)
-        );
+        let _ = writeln!(out, "aosd_computations_waiting {waiting}");
         out.push_str(
             "# HELP aosd_computations_rejected_total Computations refused with 503 at the limit.\n",
         );
@@ -165,7 +159,7 @@ mod tests {
         m.request("/v1/response", "POST", 200, 0.003);
         m.request("/v1/response", "POST", 200, 0.2);
         m.solver("response", 0.001);
-        let text = m.render();
+        let text = m.render(0);
         assert!(text.contains(
             "aosd_http_requests_total{route=\"/v1/response\",method=\"POST\",status=\"200\"} 2"
         ));

@@ -69,6 +69,11 @@ impl ComputePool {
         self.threads
     }
 
+    /// Jobs queued and not yet taken by a thread.
+    pub fn waiting(&self) -> usize {
+        self.shared.lock().jobs.len()
+    }
+
     /// Queue `job`, or refuse it when every thread is busy and the queue is full.
     pub fn submit(&self, job: Job) -> Result<(), Full> {
         let mut q = self.shared.lock();

@@ -56,6 +56,11 @@ impl AppState {
         })
     }
 
+    /// Computations queued for the compute pool and not yet started.
+    pub fn waiting(&self) -> usize {
+        self.pool.waiting()
+    }
+
     /// Run `work` on the compute pool, or refuse it with 503 when every thread is busy
     /// and the queue is full. `work` gets a flag that turns true if the client
     /// disconnects; a job whose client left while it waited is not started. `kind`
@@ -68,11 +73,9 @@ impl AppState {
         let cancel = Arc::new(AtomicBool::new(false));
         let _guard = CancelOnDrop(cancel.clone());
         let (tx, rx) = tokio::sync::oneshot::channel();
-        let waiting = self.metrics.waiting.clone();
         let in_flight = self.metrics.in_flight.clone();
         let span = tracing::Span::current();
         let job = Box::new(move || {
-            waiting.fetch_sub(1, Ordering::SeqCst);
             if cancel.load(Ordering::Relaxed) {
                 return;
             }
@@ -90,9 +93,7 @@ impl AppState {
             };
             let _ = tx.send(reply);
         });
-        self.metrics.waiting.fetch_add(1, Ordering::SeqCst);
         if self.pool.submit(job).is_err() {
-            self.metrics.waiting.fetch_sub(1, Ordering::SeqCst);
             self.metrics.rejected();
             return Err(ApiError::Overloaded(
                 format!(
@@ -112,7 +113,8 @@ impl AppState {
                 tracing::error!(kind, "computation panicked");
                 Err(ApiError::Internal)
             }
-            // The job was dropped unrun: only when the pool shuts down under it.
+            // The job was dropped without a reply (it never ran): not while the
+            // pool's threads run every queued job.
             Err(_) => Err(ApiError::Internal),
         }
     }
@@ -169,7 +171,7 @@ mod tests {
         // The queue is FIFO: once a later job has run, the abandoned one was taken.
         assert_eq!(app.compute("test", |_| 3).await.unwrap(), 3);
         assert!(!ran.load(Ordering::SeqCst));
-        assert_eq!(app.metrics.waiting.load(Ordering::SeqCst), 0);
+        assert_eq!(app.waiting(), 0);
         assert_eq!(app.metrics.in_flight.load(Ordering::SeqCst), 0);
     }
 

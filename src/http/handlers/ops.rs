@@ -39,7 +39,7 @@ pub async fn metrics(State(app): State<App>) -> impl IntoResponse {
         )],
         {
             use std::sync::atomic::Ordering::Relaxed;
-            let mut text = app.metrics.render();
+            let mut text = app.metrics.render(app.waiting());
             text.push_str(&format!(
                 "# HELP aosd_reply_cache_hits_total Replies served from the cache.\n# TYPE aosd_reply_cache_hits_total counter\naosd_reply_cache_hits_total {}\n# HELP aosd_reply_cache_misses_total Cache look-ups that had to solve.\n# TYPE aosd_reply_cache_misses_total counter\naosd_reply_cache_misses_total {}\n",
                 app.cache.hits.load(Relaxed),
