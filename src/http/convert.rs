@@ -518,15 +518,19 @@ pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station
         .map(|c| c.name.as_str().into())
         .collect();
     let paper_bar: std::sync::Arc<str> = "paper bar".into();
-    // q_N of a component it does not vary along, once (a sine per station otherwise).
-    let fixed: Vec<Option<f64>> = case
-        .components
-        .iter()
-        .map(|c| (!case.normal_force_varies(c)).then(|| case.normal_force(c, c.start)))
-        .collect();
+    // q_N of a component it does not vary along, once (a sine per station otherwise);
+    // none for the paper model's abstract bar, which `Profile::normal_force` answers.
+    let fixed: Vec<Option<f64>> = if matches!(case.model, ec::Model::Paper(_)) {
+        Vec::new()
+    } else {
+        case.components
+            .iter()
+            .map(|c| (!case.normal_force_varies(c)).then(|| case.normal_force(c, c.start)))
+            .collect()
+    };
     let normal_force =
         |st: &crate::engine::response::Station| match st.component.and_then(|i| fixed.get(i)) {
-            Some(Some(q)) if !matches!(case.model, ec::Model::Paper(_)) => Some(*q),
+            Some(Some(q)) => Some(*q),
             _ => profile.normal_force(case, st),
         };
     profile
