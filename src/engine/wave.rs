@@ -353,6 +353,12 @@ const MIN_COARSE_ELEMENTS: usize = 20;
 /// (a Newton step that does not lower the residual is replaced by a Picard step, so
 /// this only sets how many are wasted: 0.2 beat 0.05, 0.1 and 0.3 on the baseline).
 const NEWTON_ZONE: f64 = 0.2;
+/// Residual (fraction of δ) below which a Newton step is taken to be the last one, and
+/// its trial is solved on the whole chain instead of the window (see
+/// `Ctx::iterate`). Quadratic convergence takes the baseline's fine mesh from 5e-6 to
+/// 8e-9; from 1e-4 a step would still end near 1e-8 δ. Should it not converge, the
+/// iteration goes on on the whole chain: slower, the same answer.
+const LAST_STEP: f64 = 1e-4;
 /// Tolerance of the coarse starting solves, fraction of δ (their own mesh error is larger).
 const COARSE_TOLERANCE: f64 = 1e-3;
 
@@ -668,6 +674,16 @@ impl Ctx<'_> {
                 if self.newton_step(sys, used, &x_next, elements, &mut newton_trial) {
                     self.amplitudes(&newton_trial, x);
                     self.build(x, &mut alt_used, &mut alt_elements);
+                    #[cfg(test)]
+                    let last_step = !tests_hook::NO_LAST_STEP.with(|h| h.get());
+                    #[cfg(not(test))]
+                    let last_step = true;
+                    if last_step && r < LAST_STEP && self.purpose == Purpose::Answer {
+                        // Newton from here is all but certain to converge: solve its
+                        // trial on the whole chain at once instead of on the window and
+                        // then again on the whole chain (the same elements: the same U).
+                        self.win.set(full);
+                    }
                     self.solve_linear(sys, &alt_elements, &mut candidate)?;
                     iterations += 1;
                     let rn = self.residual(&candidate, &alt_used, delta, &mut x_candidate);
@@ -683,7 +699,9 @@ impl Ctx<'_> {
                 iterations += 1;
                 r = self.residual(&candidate, &alt_used, delta, &mut x_candidate);
             }
-            // The new elements become current; the old ones are rebuilt on demand.
+            // The new elements become current; the old ones are rebuilt on demand. (The
+            // window may have widened to the whole chain.)
+            let nodes = self.win.get().lo..=self.win.get().hi;
             u[nodes.clone()].copy_from_slice(&candidate[nodes]);
             std::mem::swap(used, &mut alt_used);
             std::mem::swap(elements, &mut alt_elements);
@@ -1019,6 +1037,9 @@ mod tests_hook {
     thread_local! {
         /// Iterate on the whole chain (to compare with the windowed iteration).
         pub static NO_WINDOW: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+        /// Solve the last Newton trial on the window and then check the whole chain
+        /// with a second solve, as before `LAST_STEP`.
+        pub static NO_LAST_STEP: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
     }
 }
 
@@ -1033,6 +1054,34 @@ mod window_tests {
         samples::uniform_above(16_000.0, mu, at)
             .validate()
             .expect("valid")
+    }
+
+    #[test]
+    fn the_last_step_on_the_whole_chain_saves_a_solve_not_a_digit() {
+        let cases = [
+            samples::baseline().validate().expect("valid"),
+            long(30.0, 0.2),
+            long(8_000.0, 0.6),
+        ];
+        for case in cases {
+            let opts = case.wave_options();
+            let merged = solve(&case, &opts, None).expect("solves");
+            tests_hook::NO_LAST_STEP.with(|h| h.set(true));
+            let apart = solve(&case, &opts, None).expect("solves");
+            tests_hook::NO_LAST_STEP.with(|h| h.set(false));
+            assert!(merged.convergence.converged && apart.convergence.converged);
+            // The same elements solved on the same whole chain: the same bits.
+            assert_eq!(merged.u, apart.u);
+            assert_eq!(
+                merged.convergence.residual.to_bits(),
+                apart.convergence.residual.to_bits()
+            );
+            assert_eq!(
+                merged.convergence.iterations + 1,
+                apart.convergence.iterations,
+                "one solve fewer"
+            );
+        }
     }
 
     #[test]
