@@ -126,9 +126,10 @@ pub struct Profile {
     /// bit and operation), wave model; None for the paper model or when the survey
     /// cannot be followed by minimum curvature (a warning says so).
     pub static_load: Option<Arc<SoftString>>,
-    /// Displacement amplitude |U| at every mesh node, (s m, |U| m), from the bit up
-    /// (both sides of a jump); wave model only. Feeds the weight transfer.
-    pub amplitudes: Vec<(f64, f64)>,
+    /// Displacement phasor U at every mesh node, (s m, U m), from the bit up (both
+    /// sides of a jump); wave model only. Feeds the weight transfer, which takes |U|
+    /// (not taken for a reply that asks for none).
+    pub nodes: Vec<(f64, C)>,
 }
 
 impl Profile {
@@ -137,7 +138,8 @@ impl Profile {
     /// with the friction lowered by the vibration (`slide.omega` should be the
     /// excitation's). Violations point under `/transfer`.
     pub fn weight_transfer(&self, case: &Case, slide: &Slide) -> Result<Transfer, Vec<Violation>> {
-        weight_transfer_with(case, &self.amplitudes, slide)
+        let amplitudes: Vec<(f64, f64)> = self.nodes.iter().map(|&(s, u)| (s, u.norm())).collect();
+        weight_transfer_with(case, &amplitudes, slide)
     }
 
     /// Static axial tension at a station (tension +, N): from the static string solved
@@ -475,7 +477,13 @@ fn solve_wave(case: &Case) -> Result<Profile, SolveError> {
     let static_load = static_load_of(case, &mut warnings);
     Ok(Profile {
         static_load,
-        amplitudes: node_amplitudes(&sol),
+        nodes: sol
+            .chain
+            .nodes
+            .iter()
+            .map(|n| n.s)
+            .zip(sol.u.iter().copied())
+            .collect(),
         sensitive_peaks: peaks,
         excitation: excitation_of(case),
         omega: sol.omega,
@@ -632,7 +640,7 @@ fn solve_paper(case: &Case) -> Result<Profile, SolveError> {
         natural_frequencies: natural,
         sensitive_peaks: Vec::new(),
         static_load: None,
-        amplitudes: Vec::new(),
+        nodes: Vec::new(),
         solver: SolverReport {
             iterations: sol.modes_used,
             converged: sol.converged,
@@ -810,7 +818,7 @@ pub fn solve_time_domain_with(
         sensitive_peaks: time_sensitive_peaks(case, &td),
         // The static string and the weight transfer belong to the wave model.
         static_load: None,
-        amplitudes: Vec::new(),
+        nodes: Vec::new(),
     };
     Ok(TimeProfile {
         profile,
