@@ -12,6 +12,9 @@
 #   LOAD_SECONDS      duration of each wrk run, 1-300 (default 10)
 #   LOAD_THREADS      wrk threads (default 2)
 #   LOAD_CONNECTIONS  wrk connections (default 16)
+#   LOAD_RUNS         wrk runs of POST /v1/response, 1-20 (default 1); with more than one,
+#                     a last line gives the median requests/s and p99 over them (this
+#                     VM's speed drifts by ±15 % within minutes: one run is one sample)
 #   AOSD_BIN          an already built aosd binary to use (skips the build)
 set -euo pipefail
 
@@ -19,15 +22,17 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 LOAD_SECONDS="${LOAD_SECONDS:-10}"
 LOAD_THREADS="${LOAD_THREADS:-2}"
 LOAD_CONNECTIONS="${LOAD_CONNECTIONS:-16}"
+LOAD_RUNS="${LOAD_RUNS:-1}"
 EXAMPLE="aot3-baseline"
 
 die() { printf 'load.sh: %s\n' "$*" >&2; exit 1; }
 
-for name in LOAD_SECONDS LOAD_THREADS LOAD_CONNECTIONS; do
+for name in LOAD_SECONDS LOAD_THREADS LOAD_CONNECTIONS LOAD_RUNS; do
     [[ "${!name}" =~ ^[1-9][0-9]*$ ]] || die "$name must be a positive integer (got '${!name}')"
 done
 ((LOAD_SECONDS <= 300)) || die "LOAD_SECONDS is capped at 300 (got $LOAD_SECONDS)"
 ((LOAD_CONNECTIONS <= 1024)) || die "LOAD_CONNECTIONS is capped at 1024"
+((LOAD_RUNS <= 20)) || die "LOAD_RUNS is capped at 20 (got $LOAD_RUNS)"
 ((LOAD_THREADS <= LOAD_CONNECTIONS)) || die "LOAD_THREADS must not exceed LOAD_CONNECTIONS"
 
 need_apt() {
@@ -113,8 +118,37 @@ run_wrk() {
 }
 
 export AOSD_LOAD_BODY="$BODY"
-run_wrk "POST /v1/response" "$BASE/v1/response" -s "$ROOT/scripts/post.lua"
+for ((run = 1; run <= LOAD_RUNS; run++)); do
+    label="POST /v1/response"
+    ((LOAD_RUNS == 1)) || label="POST /v1/response #$run"
+    run_wrk "$label" "$BASE/v1/response" -s "$ROOT/scripts/post.lua"
+done
 run_wrk "GET /healthz" "$BASE/healthz"
+if ((LOAD_RUNS > 1)); then
+    # wrk prints p99 with its unit (us, ms, s): compared in ms.
+    awk 'BEGIN { n = 0 }
+        /^SUMMARY POST/ {
+            for (i = 1; i < NF; i++) {
+                if ($i == "requests/s") rps[n] = $(i + 1) + 0
+                if ($i == "p99") {
+                    v = $(i + 1); ms = v + 0
+                    if (v ~ /us$/) ms /= 1000; else if (v !~ /ms$/) ms *= 1000
+                    p99[n] = ms
+                }
+            }
+            n++
+        }
+        function median(a, n,    i, j, t) {
+            for (i = 0; i < n; i++) for (j = i + 1; j < n; j++) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
+            return n % 2 ? a[int(n / 2)] : (a[n / 2 - 1] + a[n / 2]) / 2
+        }
+        END {
+            lo = hi = rps[0]
+            for (i = 1; i < n; i++) { if (rps[i] < lo) lo = rps[i]; if (rps[i] > hi) hi = rps[i] }
+            printf "SUMMARY POST /v1/response, median of %d runs: requests/s %.2f (%.2f-%.2f)   p99 %.2fms\n", n, median(rps, n), lo, hi, median(p99, n)
+        }' "$WORK_DIR/summary.txt" >"$WORK_DIR/median.txt"
+    cat "$WORK_DIR/median.txt" >>"$WORK_DIR/summary.txt"
+fi
 
 echo
 echo "== summary ($LOAD_THREADS threads, $LOAD_CONNECTIONS connections, ${LOAD_SECONDS}s each, example $EXAMPLE, $(nproc) CPUs shared by wrk and the server)"
