@@ -429,17 +429,19 @@ pub fn stations_of(
     sol: &WaveSolution,
     at: &[(f64, Option<Side>, Option<usize>)],
 ) -> Vec<Station> {
+    let probes = sol.probe_all(
+        at.iter()
+            .map(|&(s, side, _)| (s, side == Some(Side::Above))),
+    );
     at.iter()
-        .map(|&(s, side, comp)| {
-            let p = sol.probe(s, side == Some(Side::Above));
-            Station {
-                distance_from_bit: s,
-                distance_from_tool: s - case.aot.position,
-                component: Some(comp.unwrap_or_else(|| case.component_at(s))),
-                side,
-                u: p.u,
-                n: p.n,
-            }
+        .zip(probes)
+        .map(|(&(s, side, comp), p)| Station {
+            distance_from_bit: s,
+            distance_from_tool: s - case.aot.position,
+            component: Some(comp.unwrap_or_else(|| case.component_at(s))),
+            side,
+            u: p.u,
+            n: p.n,
         })
         .collect()
 }

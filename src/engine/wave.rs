@@ -85,10 +85,53 @@ impl WaveSolution {
     /// Evaluate U and N at distance `s` from the bit. At a jump, `above` picks the
     /// up-hole side.
     pub fn probe(&self, s: f64, above: bool) -> Probe {
-        if let Some(p) = self.probe_point(s, above) {
+        self.probe_from(s, above, None)
+    }
+
+    /// [`Self::probe`] at every `(s, above)` of `at`, in one pass over the nodes when
+    /// `at` runs up the string (a profile's stations): each search starts where the one
+    /// before ended instead of bisecting the whole chain (two per station).
+    pub fn probe_all(&self, at: impl IntoIterator<Item = (f64, bool)>) -> Vec<Probe> {
+        let mut hint = 0;
+        let mut last = f64::NEG_INFINITY;
+        at.into_iter()
+            .map(|(s, above)| {
+                if s < last {
+                    // Out of order: the nodes before the hint may hold the answer.
+                    hint = 0;
+                }
+                last = s;
+                self.probe_from(s, above, Some(&mut hint))
+            })
+            .collect()
+    }
+
+    /// The probe, with `hint` a node index at or below every search's answer (see
+    /// [`Self::probe_all`]), else bisection.
+    fn probe_from(&self, s: f64, above: bool, mut hint: Option<&mut usize>) -> Probe {
+        let nodes = &self.chain.nodes;
+        let tol = 1e-9 * (1.0 + s.abs());
+        // The first node not satisfying `below` (true on a prefix of the nodes).
+        let mut search = |below: &dyn Fn(f64) -> bool| match hint.as_deref_mut() {
+            Some(h) => (*h..nodes.len())
+                .find(|&i| !below(nodes[i].s))
+                .unwrap_or(nodes.len()),
+            None => nodes.partition_point(|nd| below(nd.s)),
+        };
+        let start = search(&|x| x < s - tol);
+        let idx = if above {
+            search(&|x| x <= s)
+        } else {
+            search(&|x| x < s)
+        };
+        if let Some(h) = hint {
+            // s − tol grows with s: the next station's answers are all at or above it.
+            *h = start;
+        }
+        if let Some(p) = self.probe_point(s, above, start) {
             return p;
         }
-        let li = self.locate(s, above);
+        let li = self.bar_at(idx);
         let el = self.elements[li].expect("located links are bars");
         let t = s - self.chain.nodes[li].s;
         let (u, n) = el.interpolate(self.u[li], self.u[li + 1], t);
@@ -98,12 +141,12 @@ impl WaveSolution {
     /// At a zero-length link (a jump or a point spring) sitting at `s`, the node on the
     /// requested side: the first such link for below, the last for above. This also
     /// covers a jump at either end of the string, where there is no bar on one side.
-    fn probe_point(&self, s: f64, above: bool) -> Option<Probe> {
+    /// `start` is the first node at or above `s − 1e-9 (1 + |s|)`.
+    fn probe_point(&self, s: f64, above: bool, start: usize) -> Option<Probe> {
         let nodes = &self.chain.nodes;
         let links = &self.chain.links;
         let tol = 1e-9 * (1.0 + s.abs());
         let at = |i: usize| !matches!(links[i], Link::Bar(_)) && (nodes[i].s - s).abs() <= tol;
-        let start = nodes.partition_point(|nd| nd.s < s - tol);
         let mut found: Option<usize> = None;
         for (i, node) in nodes.iter().enumerate().take(links.len()).skip(start) {
             if node.s > s + tol {
@@ -203,14 +246,22 @@ impl WaveSolution {
     /// The bar link holding `s`: the one that starts at or below s and ends above it
     /// (`above`), or starts below s and ends at or above it (below). Such a link has a
     /// positive length, so it is a bar; past the ends, the end bars.
+    #[cfg(test)]
     fn locate(&self, s: f64, above: bool) -> usize {
         let nodes = &self.chain.nodes;
-        let links = &self.chain.links;
         let idx = if above {
             nodes.partition_point(|nd| nd.s <= s)
         } else {
             nodes.partition_point(|nd| nd.s < s)
         };
+        self.bar_at(idx)
+    }
+
+    /// The bar holding a point with `idx` nodes below it (or at it, for the side
+    /// above): link `idx − 1`, or past the ends the end bars.
+    fn bar_at(&self, idx: usize) -> usize {
+        let nodes = &self.chain.nodes;
+        let links = &self.chain.links;
         let is_bar = |i: &usize| matches!(links[*i], Link::Bar(_));
         if idx == 0 {
             (0..links.len()).find(is_bar).expect("a bar")
@@ -1140,6 +1191,45 @@ mod window_tests {
 mod linear_at_nodes_tests {
     use super::*;
     use crate::engine::case::samples;
+
+    #[test]
+    fn probes_in_one_pass_equal_probes_one_by_one() {
+        use crate::engine::case::KindSpec;
+        use crate::engine::response::wave_stations;
+        // The baseline, and with a spring ("Flex Joint") and a lumped mass ("UBHO").
+        let mut points = samples::baseline();
+        points.string[5].kind = KindSpec::Spring;
+        points.string[5].stiffness = Some(1e9);
+        points.string[3].kind = KindSpec::Mass;
+        points.string[3].mass = Some(500.0);
+        let cases = [samples::baseline(), points].map(|c| c.validate().expect("valid"));
+        for case in cases {
+            let sol = solve(&case, &case.wave_options(), None).expect("solves");
+            let mut at: Vec<(f64, bool)> = wave_stations(&case)
+                .iter()
+                .map(|&(s, side, _)| (s, side == Some(crate::engine::response::Side::Above)))
+                .collect();
+            // Every node and the points just off it, both sides, then out of order.
+            for nd in &sol.chain.nodes {
+                for s in [nd.s - 1e-12, nd.s, nd.s + 1e-7] {
+                    at.push((s, false));
+                    at.push((s, true));
+                }
+            }
+            at.sort_by(|a, b| a.0.total_cmp(&b.0));
+            at.extend([
+                (2000.0, true),
+                (5.0, false),
+                (case.aot.position, true),
+                (-1.0, false),
+            ]);
+            let fast = sol.probe_all(at.iter().copied());
+            for (&(s, above), p) in at.iter().zip(&fast) {
+                let one = sol.probe(s, above);
+                assert_eq!((p.u, p.n), (one.u, one.n), "s {s}, above {above}");
+            }
+        }
+    }
 
     #[test]
     fn ordered_pass_equals_one_probe_per_node() {
