@@ -12,6 +12,12 @@
 FROM rust:1.95-bookworm AS builder
 WORKDIR /src
 
+# The checkout's .cargo/config.toml tunes local builds for the building CPU; an image runs
+# on other machines, so it is built for a portable x86-64 level instead (RUSTFLAGS takes
+# precedence over that file). Raise it (x86-64-v3: AVX2, ~5 % faster) when every node has it.
+ARG TARGET_CPU=x86-64-v2
+ENV RUSTFLAGS="-C target-cpu=${TARGET_CPU}"
+
 # The whole build context: Cargo.toml, Cargo.lock, src/, openapi/, benches/ (Cargo.toml
 # names a [[bench]] target, so cargo will not parse the manifest without it) and any data
 # the code embeds. .dockerignore keeps target/, .git/ and the ops files out.
