@@ -158,7 +158,13 @@ impl Segment {
     }
     /// Normal force per length, N/m, at mean axial load `tension` (N).
     pub fn normal_force(&self, tension: f64) -> f64 {
-        let ds = self.length();
+        self.contact().at(tension)
+    }
+
+    /// The parts of [`Self::normal_force`] that do not depend on the tension: the
+    /// integration iterates on each element's tension, and its geometry (an arc angle,
+    /// two norms) cost more than the rest.
+    fn contact(&self) -> Contact {
         // Δt/Δs, scaled from the chord 2 sin(β/2) to the arc angle β so that its size
         // is the arc's curvature (Johancsik's angle differences), not the chord's.
         let dt = survey::sub(self.tangent_bottom, self.tangent_top);
@@ -168,11 +174,33 @@ impl Segment {
         } else {
             1.0
         };
-        let k = survey::scale(dt, arc * tension / ds);
         let t = survey::normalise(survey::add(self.tangent_bottom, self.tangent_top));
         // ĝ⊥ = ĝ − (ĝ·t) t with ĝ = (0, 0, 1).
         let g = survey::sub([0.0, 0.0, 1.0], survey::scale(t, t[2]));
-        survey::norm(survey::add(k, survey::scale(g, self.buoyed_weight)))
+        Contact {
+            dt,
+            arc,
+            ds: self.length(),
+            weight: survey::scale(g, self.buoyed_weight),
+        }
+    }
+}
+
+/// An element's normal force as a function of its tension (see [`Segment::contact`]).
+#[derive(Debug, Clone, Copy)]
+struct Contact {
+    dt: Vec3,
+    arc: f64,
+    ds: f64,
+    /// The buoyed weight's part across the pipe, N/m.
+    weight: Vec3,
+}
+
+impl Contact {
+    /// |T κ + w ĝ⊥|, N/m.
+    fn at(&self, tension: f64) -> f64 {
+        let k = survey::scale(self.dt, self.arc * tension / self.ds);
+        survey::norm(survey::add(k, self.weight))
     }
 }
 
@@ -359,6 +387,7 @@ impl SoftStringModel {
             points: Vec::new(),
             friction_factor: case.well.friction_factor,
         };
+        // A node as a component of `inclination` sees it, and the path's own tangent there.
         let node_at = |s: f64, inclination: Option<f64>| {
             let p = path.at(hole - s);
             let (inc, t) = match inclination {
@@ -368,19 +397,19 @@ impl SoftStringModel {
                 ),
                 None => (p.inclination, p.tangent),
             };
-            NodeGeom {
+            let node = NodeGeom {
                 s,
                 md: hole - s,
                 inclination: inc,
                 azimuth: p.azimuth,
                 tvd: p.tvd(),
                 tangent: t,
-            }
+            };
+            (node, p.tangent)
         };
-        model.nodes.push(node_at(
-            0.0,
-            case.components.first().and_then(|c| c.inclination),
-        ));
+        let (first, mut path_tangent) =
+            node_at(0.0, case.components.first().and_then(|c| c.inclination));
+        model.nodes.push(first);
         let turn_max = MAX_SEGMENT_TURN_DEG.to_radians();
         for (ci, c) in case.components.iter().enumerate() {
             let b = buoyancy_factor(case.well.mud_density, c.density);
@@ -425,11 +454,12 @@ impl SoftStringModel {
                         a + h * (k + 1) as f64
                     };
                     let lower = *model.nodes.last().expect("a node");
-                    let mut upper = node_at(s1, c.inclination);
-                    // The lower node's tangent as this component sees it.
+                    let (mut upper, upper_path) = node_at(s1, c.inclination);
+                    // The lower node's tangent as this component sees it (the path's at
+                    // the last node, which is this element's lower end).
                     let t_bottom = match c.inclination {
                         Some(deg) => survey::tangent(deg.to_radians(), lower.azimuth.to_radians()),
-                        None => path.at(hole - lower.s).tangent,
+                        None => path_tangent,
                     };
                     let height = match c.inclination {
                         Some(deg) => deg.to_radians().cos() * (s1 - lower.s),
@@ -439,7 +469,7 @@ impl SoftStringModel {
                         // A joint: report the node with the component above's view.
                         let above = case.components[ci + 1].inclination;
                         if above != c.inclination {
-                            upper = node_at(s1, above);
+                            upper = node_at(s1, above).0;
                         }
                     }
                     model.segments.push(Segment {
@@ -453,11 +483,12 @@ impl SoftStringModel {
                             Some(deg) => {
                                 survey::tangent(deg.to_radians(), upper.azimuth.to_radians())
                             }
-                            None => path.at(hole - s1).tangent,
+                            None => upper_path,
                         },
                         height,
                     });
                     model.nodes.push(upper);
+                    path_tangent = upper_path;
                 }
                 if let Some((sm, weight)) = mass_at
                     && (bnd - sm).abs() <= 1e-9
@@ -549,10 +580,11 @@ impl SoftStringModel {
             let base = t0 + g.buoyed_weight * g.height;
             free += g.buoyed_weight * g.height;
             let mut t1 = base;
-            let mut q = g.normal_force(t0);
+            let contact = g.contact();
+            let mut q = contact.at(t0);
             if sigma != 0.0 && mu > 0.0 {
                 for _ in 0..100 {
-                    q = g.normal_force(0.5 * (t0 + t1));
+                    q = contact.at(0.5 * (t0 + t1));
                     let next = base + sigma * mu * q * ds;
                     let done =
                         (next - t1).abs() <= 1e-12 * (next.abs() + g.buoyed_weight * ds + 1.0);
@@ -562,7 +594,7 @@ impl SoftStringModel {
                     }
                 }
             } else {
-                q = g.normal_force(0.5 * (t0 + t1));
+                q = contact.at(0.5 * (t0 + t1));
             }
             tension = t1;
             if rotating {
