@@ -16,6 +16,9 @@
 #                     a last line gives the median requests/s and p99 over them (this
 #                     VM's speed drifts by ±15 % within minutes: one run is one sample)
 #   AOSD_BIN          an already built aosd binary to use (skips the build)
+#   AOSD_REPLY_CACHE  the server's reply cache, replies (default 0 here: every request is
+#                     solved, which is what the throughput target is about; the same body
+#                     repeated would otherwise be answered from the cache after the first)
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -23,10 +26,12 @@ LOAD_SECONDS="${LOAD_SECONDS:-10}"
 LOAD_THREADS="${LOAD_THREADS:-2}"
 LOAD_CONNECTIONS="${LOAD_CONNECTIONS:-16}"
 LOAD_RUNS="${LOAD_RUNS:-1}"
+REPLY_CACHE="${AOSD_REPLY_CACHE:-0}"
 EXAMPLE="aot3-baseline"
 
 die() { printf 'load.sh: %s\n' "$*" >&2; exit 1; }
 
+[[ "$REPLY_CACHE" =~ ^[0-9]+$ ]] || die "AOSD_REPLY_CACHE must be a count of replies (got '$REPLY_CACHE')"
 for name in LOAD_SECONDS LOAD_THREADS LOAD_CONNECTIONS LOAD_RUNS; do
     [[ "${!name}" =~ ^[1-9][0-9]*$ ]] || die "$name must be a positive integer (got '${!name}')"
 done
@@ -77,8 +82,8 @@ print(s.getsockname()[1])
 s.close()')"
 BASE="http://127.0.0.1:$PORT"
 
-echo "load.sh: starting $AOSD_BIN serve --addr 127.0.0.1:$PORT"
-AOSD_LOG_FORMAT=json "$AOSD_BIN" serve --addr "127.0.0.1:$PORT" >"$WORK_DIR/server.log" 2>&1 &
+echo "load.sh: starting $AOSD_BIN serve --addr 127.0.0.1:$PORT (reply cache: $REPLY_CACHE replies)"
+AOSD_LOG_FORMAT=json AOSD_REPLY_CACHE="$REPLY_CACHE" "$AOSD_BIN" serve --addr "127.0.0.1:$PORT" >"$WORK_DIR/server.log" 2>&1 &
 SERVER_PID=$!
 
 deadline=$((SECONDS + 30))
@@ -151,7 +156,8 @@ if ((LOAD_RUNS > 1)); then
 fi
 
 echo
-echo "== summary ($LOAD_THREADS threads, $LOAD_CONNECTIONS connections, ${LOAD_SECONDS}s each, example $EXAMPLE, $(nproc) CPUs shared by wrk and the server)"
+if ((REPLY_CACHE == 0)); then served="every request solved"; else served="reply cache of $REPLY_CACHE: repeats are not solved"; fi
+echo "== summary ($LOAD_THREADS threads, $LOAD_CONNECTIONS connections, ${LOAD_SECONDS}s each, example $EXAMPLE, $served, $(nproc) CPUs shared by wrk and the server)"
 cat "$WORK_DIR/summary.txt"
 if grep -q 'non-2xx' "$WORK_DIR/summary.txt"; then
     die "some responses were not 2xx/3xx"
