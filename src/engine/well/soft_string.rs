@@ -178,6 +178,7 @@ impl Segment {
         // ĝ⊥ = ĝ − (ĝ·t) t with ĝ = (0, 0, 1).
         let g = survey::sub([0.0, 0.0, 1.0], survey::scale(t, t[2]));
         Contact {
+            straight: chord == 0.0,
             dt,
             arc,
             ds: self.length(),
@@ -189,6 +190,8 @@ impl Segment {
 /// An element's normal force as a function of its tension (see [`Segment::contact`]).
 #[derive(Debug, Clone, Copy)]
 struct Contact {
+    /// The two tangents are the same: no tension term.
+    straight: bool,
     dt: Vec3,
     arc: f64,
     ds: f64,
@@ -582,7 +585,13 @@ impl SoftStringModel {
             let mut t1 = base;
             let contact = g.contact();
             let mut q = contact.at(t0);
-            if sigma != 0.0 && mu > 0.0 {
+            if contact.straight {
+                // No bend: q_N is the weight across the pipe whatever the tension, so
+                // the iteration below would end on its second step with this value.
+                if sigma != 0.0 && mu > 0.0 {
+                    t1 = base + sigma * mu * q * ds;
+                }
+            } else if sigma != 0.0 && mu > 0.0 {
                 for _ in 0..100 {
                     q = contact.at(0.5 * (t0 + t1));
                     let next = base + sigma * mu * q * ds;
