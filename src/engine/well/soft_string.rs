@@ -163,7 +163,7 @@ impl Segment {
 
     /// The parts of [`Self::normal_force`] that do not depend on the tension: the
     /// integration iterates on each element's tension, and its geometry (an arc angle,
-    /// two norms) cost more than the rest.
+    /// two norms) costs more than the rest.
     fn contact(&self) -> Contact {
         // Δt/Δs, scaled from the chord 2 sin(β/2) to the arc angle β so that its size
         // is the arc's curvature (Johancsik's angle differences), not the chord's.
