@@ -429,39 +429,98 @@ impl BlockTridiag {
 
     /// Solve `A x = b` in place (`b` holds pairs, becomes x; A is overwritten); false if
     /// a pivot block is singular or the result is not finite.
+    ///
+    /// Block elimination from both ends towards the middle row at once, like
+    /// [`solve_twisted`]: each row waits on the inverse of the pivot block before it, so
+    /// one recurrence is a chain of latencies, and two independent ones overlap.
     pub fn solve(&mut self, b: &mut [[f64; 2]]) -> bool {
         let n = self.diag.len();
         debug_assert_eq!(b.len(), n);
-        for p in 0..n {
-            if p > 0 {
-                // upper[p − 1] holds G = D⁻¹U of the previous row, b[p − 1] its y.
-                let l = self.lower[p];
-                let g = mul(&l, &self.upper[p - 1]);
-                let ly = mul_vec(&l, b[p - 1]);
-                let d = &mut self.diag[p];
-                for k in 0..4 {
-                    d[k] -= g[k];
-                }
-                b[p][0] -= ly[0];
-                b[p][1] -= ly[1];
-            }
-            let d = self.diag[p];
-            let det = d[0] * d[3] - d[1] * d[2];
-            if det == 0.0 || !det.is_finite() {
-                return false;
-            }
-            let r = 1.0 / det;
-            let inv = [d[3] * r, -d[1] * r, -d[2] * r, d[0] * r];
-            self.upper[p] = mul(&inv, &self.upper[p]);
-            b[p] = mul_vec(&inv, b[p]);
+        if n == 0 {
+            return true;
         }
-        for p in (0..n.saturating_sub(1)).rev() {
+        let m = n / 2;
+        // Rows 0..m downwards: upper[p] becomes G = D⁻¹U and b[p] its y. Rows n−1..m+1
+        // upwards: lower[p] becomes H = D⁻¹L (the coupling below) and b[p] its z.
+        let (top, bottom) = (m, n - 1 - m);
+        for k in 0..top.max(bottom) {
+            if k < top {
+                let p = k;
+                if p > 0 {
+                    let l = self.lower[p];
+                    let g = mul(&l, &self.upper[p - 1]);
+                    let ly = mul_vec(&l, b[p - 1]);
+                    sub_block(&mut self.diag[p], &g);
+                    b[p] = [b[p][0] - ly[0], b[p][1] - ly[1]];
+                }
+                let Some(inv) = inverse(&self.diag[p]) else {
+                    return false;
+                };
+                self.upper[p] = mul(&inv, &self.upper[p]);
+                b[p] = mul_vec(&inv, b[p]);
+            }
+            if k < bottom {
+                let p = n - 1 - k;
+                if p + 1 < n {
+                    let u = self.upper[p];
+                    let h = mul(&u, &self.lower[p + 1]);
+                    let uz = mul_vec(&u, b[p + 1]);
+                    sub_block(&mut self.diag[p], &h);
+                    b[p] = [b[p][0] - uz[0], b[p][1] - uz[1]];
+                }
+                let Some(inv) = inverse(&self.diag[p]) else {
+                    return false;
+                };
+                self.lower[p] = mul(&inv, &self.lower[p]);
+                b[p] = mul_vec(&inv, b[p]);
+            }
+        }
+        // The middle row meets both eliminations.
+        let mut d = self.diag[m];
+        let mut r = b[m];
+        if m > 0 {
+            let l = self.lower[m];
+            sub_block(&mut d, &mul(&l, &self.upper[m - 1]));
+            let ly = mul_vec(&l, b[m - 1]);
+            r = [r[0] - ly[0], r[1] - ly[1]];
+        }
+        if m + 1 < n {
+            let u = self.upper[m];
+            sub_block(&mut d, &mul(&u, &self.lower[m + 1]));
+            let uz = mul_vec(&u, b[m + 1]);
+            r = [r[0] - uz[0], r[1] - uz[1]];
+        }
+        let Some(inv) = inverse(&d) else {
+            return false;
+        };
+        b[m] = mul_vec(&inv, r);
+        for p in (0..m).rev() {
             let gx = mul_vec(&self.upper[p], b[p + 1]);
-            b[p][0] -= gx[0];
-            b[p][1] -= gx[1];
+            b[p] = [b[p][0] - gx[0], b[p][1] - gx[1]];
+        }
+        for p in m + 1..n {
+            let hx = mul_vec(&self.lower[p], b[p - 1]);
+            b[p] = [b[p][0] - hx[0], b[p][1] - hx[1]];
         }
         b.iter().all(|v| v[0].is_finite() && v[1].is_finite())
     }
+}
+
+/// `a −= b`, 2×2 blocks.
+fn sub_block(a: &mut [f64; 4], b: &[f64; 4]) {
+    for k in 0..4 {
+        a[k] -= b[k];
+    }
+}
+
+/// The inverse of a 2×2 block, None if it is singular or not finite.
+fn inverse(d: &[f64; 4]) -> Option<[f64; 4]> {
+    let det = d[0] * d[3] - d[1] * d[2];
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let r = 1.0 / det;
+    Some([d[3] * r, -d[1] * r, -d[2] * r, d[0] * r])
 }
 
 #[cfg(test)]
@@ -473,7 +532,7 @@ mod block_tests {
     #[test]
     fn block_solve_matches_dense_lu_on_random_systems() {
         let mut rng = StdRng::seed_from_u64(5);
-        for n in [1usize, 2, 8, 40, 300] {
+        for n in [1usize, 2, 3, 5, 8, 40, 300, 301] {
             let mut dense = DMatrix::<f64>::zeros(2 * n, 2 * n);
             let mut blocks = BlockTridiag::default();
             blocks.reset(n);
