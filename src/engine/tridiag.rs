@@ -151,32 +151,78 @@ pub fn solve_complex_with(
 
 /// The negative eigenvalues of the real symmetric tridiagonal matrix with diagonal `d`
 /// and off-diagonal `e` (`e[i]` couples i and i+1), counted as the negative pivots of
-/// its LDLᵀ factorisation (Sylvester's law of inertia); and, when the entries depend on
-/// a parameter with derivatives `(dd, de)`, the slope of `ln |det|` in it: the pivots'
-/// recurrence `pᵢ = dᵢ − eᵢ₋₁²/pᵢ₋₁` differentiated, `d ln|det| = Σ pᵢ'/pᵢ`.
+/// its twisted factorisation (Sylvester's law of inertia: eliminating from both ends
+/// towards the middle row is a congruence too, and its pivots' product is the
+/// determinant); and, when the entries depend on a parameter with derivatives
+/// `(dd, de)`, the slope of `ln |det|` in it: each pivot's recurrence
+/// `pᵢ = dᵢ − eᵢ₋₁²/pᵢ₋₁` (from the top; from the bottom with the coupling above)
+/// differentiated, `d ln|det| = Σ pᵢ'/pᵢ`. The two recurrences are independent, so the
+/// processor overlaps their divisions, the critical path of one.
 pub fn inertia_slope(d: &[f64], e: &[f64], dd: &[f64], de: &[f64]) -> (usize, f64) {
+    let n = d.len();
+    if n == 0 {
+        return (0, 0.0);
+    }
+    let m = n / 2;
+    // A zero pivot is taken as a tiny negative one (the matrix just below singular).
+    let nonzero = |pivot: f64, scale: f64| {
+        if pivot == 0.0 {
+            -f64::EPSILON * scale.max(f64::MIN_POSITIVE)
+        } else {
+            pivot
+        }
+    };
     let mut count = 0;
     let mut slope = 0.0;
-    // One reciprocal per pivot: the divisions are the recurrence's critical path.
-    let (mut inv, mut dpivot) = (1.0, 0.0);
-    for i in 0..d.len() {
-        let (off, doff) = if i == 0 {
-            (0.0, 0.0)
-        } else {
-            (e[i - 1], de[i - 1])
-        };
-        let ratio = off * inv;
-        dpivot = dd[i] - 2.0 * ratio * doff + ratio * ratio * dpivot;
-        let mut pivot = d[i] - off * off * inv;
-        if pivot == 0.0 {
-            pivot = -f64::EPSILON * (d[i].abs() + off.abs()).max(f64::MIN_POSITIVE);
+    // Each end's reciprocal of its last pivot and that pivot's derivative.
+    let (mut top_inv, mut top_dp) = (0.0, 0.0);
+    let (mut bottom_inv, mut bottom_dp) = (0.0, 0.0);
+    for k in 0..m.max(n - 1 - m) {
+        if k < m {
+            let i = k;
+            let (off, doff) = if i == 0 {
+                (0.0, 0.0)
+            } else {
+                (e[i - 1], de[i - 1])
+            };
+            let ratio = off * top_inv;
+            top_dp = dd[i] - 2.0 * ratio * doff + ratio * ratio * top_dp;
+            let pivot = nonzero(d[i] - off * off * top_inv, d[i].abs() + off.abs());
+            count += usize::from(pivot < 0.0);
+            top_inv = 1.0 / pivot;
+            slope += top_dp * top_inv;
         }
-        if pivot < 0.0 {
-            count += 1;
+        if k < n - 1 - m {
+            let i = n - 1 - k;
+            let (off, doff) = if i == n - 1 {
+                (0.0, 0.0)
+            } else {
+                (e[i], de[i])
+            };
+            let ratio = off * bottom_inv;
+            bottom_dp = dd[i] - 2.0 * ratio * doff + ratio * ratio * bottom_dp;
+            let pivot = nonzero(d[i] - off * off * bottom_inv, d[i].abs() + off.abs());
+            count += usize::from(pivot < 0.0);
+            bottom_inv = 1.0 / pivot;
+            slope += bottom_dp * bottom_inv;
         }
-        inv = 1.0 / pivot;
-        slope += dpivot * inv;
     }
+    // The middle row, with both eliminations' fill.
+    let (below, dbelow) = if m > 0 {
+        (e[m - 1], de[m - 1])
+    } else {
+        (0.0, 0.0)
+    };
+    let (above, dabove) = if m + 1 < n { (e[m], de[m]) } else { (0.0, 0.0) };
+    let (rb, ra) = (below * top_inv, above * bottom_inv);
+    let dpivot =
+        dd[m] - 2.0 * rb * dbelow + rb * rb * top_dp - 2.0 * ra * dabove + ra * ra * bottom_dp;
+    let pivot = nonzero(
+        d[m] - below * below * top_inv - above * above * bottom_inv,
+        d[m].abs() + below.abs() + above.abs(),
+    );
+    count += usize::from(pivot < 0.0);
+    slope += dpivot / pivot;
     (count, slope)
 }
 
@@ -283,7 +329,7 @@ mod tests {
     #[test]
     fn inertia_slope_is_the_derivative_of_the_log_determinant() {
         let mut rng = StdRng::seed_from_u64(11);
-        for n in [1usize, 2, 5, 30] {
+        for n in [1usize, 2, 3, 4, 5, 30, 31] {
             let v = |rng: &mut StdRng, k: usize| -> Vec<f64> {
                 (0..k).map(|_| rng.random_range(-1.0..1.0)).collect()
             };
@@ -313,7 +359,7 @@ mod tests {
     #[test]
     fn negative_count_matches_dense_eigenvalues() {
         let mut rng = StdRng::seed_from_u64(11);
-        for n in [1usize, 4, 30] {
+        for n in [1usize, 2, 3, 4, 5, 30, 31] {
             let d: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
             let e: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
             let want = dense(&e, &d, &e)
