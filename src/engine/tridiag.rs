@@ -174,39 +174,35 @@ pub fn inertia_slope(d: &[f64], e: &[f64], dd: &[f64], de: &[f64]) -> (usize, f6
     };
     let mut count = 0;
     let mut slope = 0.0;
-    // Each end's reciprocal of its last pivot and that pivot's derivative.
-    let (mut top_inv, mut top_dp) = (0.0, 0.0);
-    let (mut bottom_inv, mut bottom_dp) = (0.0, 0.0);
+    // Row i's pivot from `state`, the reciprocal and derivative of the pivot of the row
+    // eliminated before it (zeros at an end), and its coupling `(off, doff)` to that
+    // row; `state` becomes row i's.
+    let mut pivot_row = |i: usize, (off, doff): (f64, f64), state: &mut (f64, f64)| {
+        let (inv, dp) = *state;
+        let ratio = off * inv;
+        let dpivot = dd[i] - 2.0 * ratio * doff + ratio * ratio * dp;
+        let pivot = nonzero(d[i] - off * off * inv, d[i].abs() + off.abs());
+        count += usize::from(pivot < 0.0);
+        *state = (1.0 / pivot, dpivot);
+        slope += dpivot * state.0;
+    };
+    let (mut top, mut bottom) = ((0.0, 0.0), (0.0, 0.0));
     for k in 0..m.max(n - 1 - m) {
         if k < m {
-            let i = k;
-            let (off, doff) = if i == 0 {
+            let coupling = if k == 0 {
                 (0.0, 0.0)
             } else {
-                (e[i - 1], de[i - 1])
+                (e[k - 1], de[k - 1])
             };
-            let ratio = off * top_inv;
-            top_dp = dd[i] - 2.0 * ratio * doff + ratio * ratio * top_dp;
-            let pivot = nonzero(d[i] - off * off * top_inv, d[i].abs() + off.abs());
-            count += usize::from(pivot < 0.0);
-            top_inv = 1.0 / pivot;
-            slope += top_dp * top_inv;
+            pivot_row(k, coupling, &mut top);
         }
         if k < n - 1 - m {
             let i = n - 1 - k;
-            let (off, doff) = if i == n - 1 {
-                (0.0, 0.0)
-            } else {
-                (e[i], de[i])
-            };
-            let ratio = off * bottom_inv;
-            bottom_dp = dd[i] - 2.0 * ratio * doff + ratio * ratio * bottom_dp;
-            let pivot = nonzero(d[i] - off * off * bottom_inv, d[i].abs() + off.abs());
-            count += usize::from(pivot < 0.0);
-            bottom_inv = 1.0 / pivot;
-            slope += bottom_dp * bottom_inv;
+            let coupling = if k == 0 { (0.0, 0.0) } else { (e[i], de[i]) };
+            pivot_row(i, coupling, &mut bottom);
         }
     }
+    let ((top_inv, top_dp), (bottom_inv, bottom_dp)) = (top, bottom);
     // The middle row, with both eliminations' fill.
     let (below, dbelow) = if m > 0 {
         (e[m - 1], de[m - 1])
@@ -492,49 +488,28 @@ impl BlockTridiag {
         for k in 0..top.max(bottom) {
             if k < top {
                 let p = k;
-                if p > 0 {
-                    let l = self.lower[p];
-                    let g = mul(&l, &self.upper[p - 1]);
-                    let ly = mul_vec(&l, b[p - 1]);
-                    sub_block(&mut self.diag[p], &g);
-                    b[p] = [b[p][0] - ly[0], b[p][1] - ly[1]];
-                }
-                let Some(inv) = inverse(&self.diag[p]) else {
+                let done = (p > 0).then(|| (&self.lower[p], &self.upper[p - 1], b[p - 1]));
+                let Some((g, y)) = pivot_row(self.diag[p], b[p], &self.upper[p], done) else {
                     return false;
                 };
-                self.upper[p] = mul(&inv, &self.upper[p]);
-                b[p] = mul_vec(&inv, b[p]);
+                (self.upper[p], b[p]) = (g, y);
             }
             if k < bottom {
                 let p = n - 1 - k;
-                if p + 1 < n {
-                    let u = self.upper[p];
-                    let h = mul(&u, &self.lower[p + 1]);
-                    let uz = mul_vec(&u, b[p + 1]);
-                    sub_block(&mut self.diag[p], &h);
-                    b[p] = [b[p][0] - uz[0], b[p][1] - uz[1]];
-                }
-                let Some(inv) = inverse(&self.diag[p]) else {
+                let done = (p + 1 < n).then(|| (&self.upper[p], &self.lower[p + 1], b[p + 1]));
+                let Some((h, z)) = pivot_row(self.diag[p], b[p], &self.lower[p], done) else {
                     return false;
                 };
-                self.lower[p] = mul(&inv, &self.lower[p]);
-                b[p] = mul_vec(&inv, b[p]);
+                (self.lower[p], b[p]) = (h, z);
             }
         }
         // The middle row meets both eliminations.
-        let mut d = self.diag[m];
-        let mut r = b[m];
+        let (mut d, mut r) = (self.diag[m], b[m]);
         if m > 0 {
-            let l = self.lower[m];
-            sub_block(&mut d, &mul(&l, &self.upper[m - 1]));
-            let ly = mul_vec(&l, b[m - 1]);
-            r = [r[0] - ly[0], r[1] - ly[1]];
+            fold_in(&mut d, &mut r, &self.lower[m], &self.upper[m - 1], b[m - 1]);
         }
         if m + 1 < n {
-            let u = self.upper[m];
-            sub_block(&mut d, &mul(&u, &self.lower[m + 1]));
-            let uz = mul_vec(&u, b[m + 1]);
-            r = [r[0] - uz[0], r[1] - uz[1]];
+            fold_in(&mut d, &mut r, &self.upper[m], &self.lower[m + 1], b[m + 1]);
         }
         let Some(inv) = inverse(&d) else {
             return false;
@@ -552,11 +527,32 @@ impl BlockTridiag {
     }
 }
 
-/// `a −= b`, 2×2 blocks.
-fn sub_block(a: &mut [f64; 4], b: &[f64; 4]) {
-    for k in 0..4 {
-        a[k] -= b[k];
+/// A row of a block elimination: fold in its coupling to the row already eliminated
+/// (`done`: the coupling, that row's factor and right-hand side), then scale its
+/// coupling to the row not yet eliminated (`far`) and its right-hand side by the inverse
+/// of its pivot block. None if that block is singular.
+fn pivot_row(
+    mut d: [f64; 4],
+    mut r: [f64; 2],
+    far: &[f64; 4],
+    done: Option<(&[f64; 4], &[f64; 4], [f64; 2])>,
+) -> Option<([f64; 4], [f64; 2])> {
+    if let Some((c, f, y)) = done {
+        fold_in(&mut d, &mut r, c, f, y);
     }
+    let inv = inverse(&d)?;
+    Some((mul(&inv, far), mul_vec(&inv, r)))
+}
+
+/// `d −= c f` and `r −= c y`: a row's pivot block and right-hand side after eliminating
+/// its coupling `c` to a row with factor `f` and right-hand side `y`.
+fn fold_in(d: &mut [f64; 4], r: &mut [f64; 2], c: &[f64; 4], f: &[f64; 4], y: [f64; 2]) {
+    let cf = mul(c, f);
+    for k in 0..4 {
+        d[k] -= cf[k];
+    }
+    let cy = mul_vec(c, y);
+    *r = [r[0] - cy[0], r[1] - cy[1]];
 }
 
 /// The inverse of a 2×2 block, None if it is singular or not finite.
