@@ -88,16 +88,31 @@ while True:
         sys.exit("pgo.sh: no healthy server within 30 s")
     time.sleep(0.2)
 
-conn = http.client.HTTPConnection("127.0.0.1", port, timeout=120)
+conn = None
 count = {"requests": 0, "server errors": 0}
 
 def call(method, path, body=None, accept="application/json", ctype="application/json"):
+    global conn
     headers = {"Accept": accept}
     if body is not None:
         headers["Content-Type"] = ctype
-    conn.request(method, path, body=body, headers=headers)
-    r = conn.getresponse()
-    data = r.read()
+    for attempt in (1, 2):
+        if conn is None:
+            conn = http.client.HTTPConnection("127.0.0.1", port, timeout=120)
+        try:
+            conn.request(method, path, body=body, headers=headers)
+            r = conn.getresponse()
+            data = r.read()
+            break
+        except (ConnectionError, http.client.HTTPException):
+            # A refused request's unread body makes the server close the connection.
+            conn.close()
+            conn = None
+            if attempt == 2:
+                raise
+    if r.getheader("Connection", "").lower() == "close":
+        conn.close()
+        conn = None
     count["requests"] += 1
     if r.status >= 500:
         count["server errors"] += 1
