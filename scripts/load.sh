@@ -22,6 +22,8 @@
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=scripts/lib.sh
+source "$ROOT/scripts/lib.sh"
 LOAD_SECONDS="${LOAD_SECONDS:-10}"
 LOAD_THREADS="${LOAD_THREADS:-2}"
 LOAD_CONNECTIONS="${LOAD_CONNECTIONS:-16}"
@@ -75,11 +77,7 @@ trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
 
-PORT="$(python3 -c 'import socket
-s = socket.socket()
-s.bind(("127.0.0.1", 0))
-print(s.getsockname()[1])
-s.close()')"
+PORT="$(free_port)"
 BASE="http://127.0.0.1:$PORT"
 
 echo "load.sh: starting $AOSD_BIN serve --addr 127.0.0.1:$PORT (reply cache: $REPLY_CACHE replies)"

@@ -21,6 +21,8 @@
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=scripts/lib.sh
+source "$ROOT/scripts/lib.sh"
 PGO_DIR="${PGO_DIR:-$ROOT/target/pgo}"
 PGO_REQUESTS="${PGO_REQUESTS:-300}"
 TARGET_CPU="${TARGET_CPU:-native}"
@@ -52,11 +54,7 @@ RUSTFLAGS="$BASE_FLAGS -C profile-generate=$RAW" \
 rm -rf -- "$RAW"
 mkdir -p "$RAW"
 
-PORT="$(python3 -c 'import socket
-s = socket.socket()
-s.bind(("127.0.0.1", 0))
-print(s.getsockname()[1])
-s.close()')"
+PORT="$(free_port)"
 SERVER_PID=""
 cleanup() {
     if [[ -n "$SERVER_PID" ]] && kill -0 "$SERVER_PID" 2>/dev/null; then

@@ -50,6 +50,8 @@
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=scripts/lib.sh
+source "$ROOT/scripts/lib.sh"
 SOAK_SECONDS="${SOAK_SECONDS:-60}"
 SOAK_CONNECTIONS="${SOAK_CONNECTIONS:-8}"
 SOAK_REPEAT="${SOAK_REPEAT:-0}"
@@ -121,14 +123,6 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
-
-free_port() {
-    python3 -c 'import socket
-s = socket.socket()
-s.bind(("127.0.0.1", 0))
-print(s.getsockname()[1])
-s.close()'
-}
 
 # start_server LABEL [aosd flags...]: a fresh server on a free loopback port.
 start_server() {
