@@ -31,6 +31,9 @@ die() { printf 'pgo.sh: %s\n' "$*" >&2; exit 1; }
 [[ "$PGO_REQUESTS" =~ ^[1-9][0-9]*$ ]] && ((PGO_REQUESTS <= 10000)) \
     || die "PGO_REQUESTS must be 1-10000 (got '$PGO_REQUESTS')"
 command -v python3 >/dev/null 2>&1 || die "python3 is needed for the training client"
+# Absolute: the instrumented binary writes its profile there from wherever it runs.
+mkdir -p "$PGO_DIR"
+PGO_DIR="$(cd "$PGO_DIR" && pwd)"
 
 SYSROOT="$(rustc --print sysroot)"
 HOST="$(rustc -vV | sed -n 's/^host: //p')"
