@@ -585,13 +585,14 @@ impl SoftStringModel {
             let mut t1 = base;
             let contact = g.contact();
             let mut q = contact.at(t0);
-            if contact.straight {
+            let slides = sigma != 0.0 && mu > 0.0;
+            if !slides {
+                q = contact.at(0.5 * (t0 + t1));
+            } else if contact.straight {
                 // No bend: q_N is the weight across the pipe whatever the tension, so
                 // the iteration below would end on its second step with this value.
-                if sigma != 0.0 && mu > 0.0 {
-                    t1 = base + sigma * mu * q * ds;
-                }
-            } else if sigma != 0.0 && mu > 0.0 {
+                t1 = base + sigma * mu * q * ds;
+            } else {
                 for _ in 0..100 {
                     q = contact.at(0.5 * (t0 + t1));
                     let next = base + sigma * mu * q * ds;
@@ -602,8 +603,6 @@ impl SoftStringModel {
                         break;
                     }
                 }
-            } else {
-                q = contact.at(0.5 * (t0 + t1));
             }
             tension = t1;
             if rotating {
