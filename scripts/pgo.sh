@@ -12,7 +12,8 @@
 # is, so no profile is kept in the repository.
 #
 # Needs llvm-profdata of rustc's own LLVM: the `llvm-tools` rustup component, installed
-# here if it is missing (that download is from static.rust-lang.org).
+# here if it is missing (that download is from static.rust-lang.org); exit status 3 when
+# it cannot be had.
 #
 # Environment:
 #   PGO_DIR          where the builds, the profile and the binary go (default target/pgo)
@@ -38,12 +39,14 @@ PGO_DIR="$(cd "$PGO_DIR" && pwd)"
 SYSROOT="$(rustc --print sysroot)"
 HOST="$(rustc -vV | sed -n 's/^host: //p')"
 PROFDATA="$SYSROOT/lib/rustlib/$HOST/bin/llvm-profdata"
+# Exit status 3: no llvm-profdata to be had (CI carries on without the PGO check).
+no_tools() { printf 'pgo.sh: %s\n' "$*" >&2; exit 3; }
 if [[ ! -x "$PROFDATA" ]]; then
-    command -v rustup >/dev/null 2>&1 || die "llvm-profdata is missing and rustup is not available"
+    command -v rustup >/dev/null 2>&1 || no_tools "llvm-profdata is missing and rustup is not available"
     echo "pgo.sh: installing the llvm-tools component (rustup)"
-    rustup component add llvm-tools
+    timeout 300 rustup component add llvm-tools || no_tools "rustup could not install llvm-tools"
 fi
-[[ -x "$PROFDATA" ]] || die "no llvm-profdata at $PROFDATA"
+[[ -x "$PROFDATA" ]] || no_tools "no llvm-profdata at $PROFDATA"
 
 cd "$ROOT"
 # RUSTFLAGS replaces .cargo/config.toml's flags: the CPU is given again.
