@@ -9,7 +9,6 @@
 use std::ops::Range;
 
 use serde::Serialize;
-use serde_json::ser::{CompactFormatter, Formatter};
 
 use super::dto::{Side, Station};
 
@@ -28,8 +27,13 @@ pub fn write(out: &mut Vec<u8>, stations: &[Station]) {
 }
 
 fn station<'a>(out: &mut Vec<u8>, s: &'a Station, last: &mut Option<(&'a str, Range<usize>)>) {
-    number(out, b"{\"distance_from_bit\":", s.distance_from_bit);
-    number(out, b",\"distance_from_tool\":", s.distance_from_tool);
+    numbers(
+        out,
+        &[
+            (b"{\"distance_from_bit\":", Some(s.distance_from_bit)),
+            (b",\"distance_from_tool\":", Some(s.distance_from_tool)),
+        ],
+    );
     out.extend_from_slice(b",\"component\":");
     match last {
         Some((name, at)) if *name == &*s.component => {
@@ -51,35 +55,50 @@ fn station<'a>(out: &mut Vec<u8>, s: &'a Station, last: &mut Option<(&'a str, Ra
         Some(Side::Above) => out.extend_from_slice(b",\"side\":\"above\""),
         None => {}
     }
-    number(out, b",\"displacement\":", s.displacement);
-    number(out, b",\"phase\":", s.phase);
-    number(out, b",\"velocity\":", s.velocity);
-    number(out, b",\"acceleration\":", s.acceleration);
-    number(out, b",\"acceleration_g\":", s.acceleration_g);
-    number(out, b",\"axial_force\":", s.axial_force);
-    optional(out, b",\"static_tension\":", s.static_tension);
-    optional(out, b",\"normal_force\":", s.normal_force);
-    optional(out, b",\"peak_displacement\":", s.peak_displacement);
-    optional(out, b",\"mean_displacement\":", s.mean_displacement);
-    optional(out, b",\"peak_velocity\":", s.peak_velocity);
+    numbers(
+        out,
+        &[
+            (b",\"displacement\":", Some(s.displacement)),
+            (b",\"phase\":", Some(s.phase)),
+            (b",\"velocity\":", Some(s.velocity)),
+            (b",\"acceleration\":", Some(s.acceleration)),
+            (b",\"acceleration_g\":", Some(s.acceleration_g)),
+            (b",\"axial_force\":", Some(s.axial_force)),
+            // `skip_serializing_if = "Option::is_none"` fields: None writes nothing.
+            (b",\"static_tension\":", s.static_tension),
+            (b",\"normal_force\":", s.normal_force),
+            (b",\"peak_displacement\":", s.peak_displacement),
+            (b",\"mean_displacement\":", s.mean_displacement),
+            (b",\"peak_velocity\":", s.peak_velocity),
+        ],
+    );
     out.push(b'}');
 }
 
-/// `key` then `v` as serde_json writes an f64 (`null` unless finite).
-fn number(out: &mut Vec<u8>, key: &[u8], v: f64) {
-    out.extend_from_slice(key);
-    if v.is_finite() {
-        // Writing to a Vec cannot fail.
-        let _ = CompactFormatter.write_f64(out, v);
-    } else {
-        out.extend_from_slice(b"null");
-    }
-}
+/// Numbers written at once by [`numbers`].
+const BATCH: usize = 6;
 
-/// A `skip_serializing_if = "Option::is_none"` field.
-fn optional(out: &mut Vec<u8>, key: &[u8], v: Option<f64>) {
-    if let Some(v) = v {
-        number(out, key, v);
+/// Each `key` then its number as serde_json writes an f64 (`null` unless finite),
+/// skipping the `None`s. The numbers are formatted a batch at a time before any is
+/// copied out: copying a number's digits right after they were stored stalls on
+/// store-to-load forwarding (16-byte loads over narrower stores); by the time the
+/// batch's first number is copied its stores have retired. Same bytes as serde_json,
+/// whose `write_f64` is this formatter (the tests compare them).
+fn numbers(out: &mut Vec<u8>, fields: &[(&[u8], Option<f64>)]) {
+    let mut buffers: [zmij::Buffer; BATCH] = std::array::from_fn(|_| zmij::Buffer::new());
+    for batch in fields.chunks(BATCH) {
+        let mut texts: [&[u8]; BATCH] = [b"null"; BATCH];
+        for ((text, buffer), &(_, v)) in texts.iter_mut().zip(&mut buffers).zip(batch) {
+            if let Some(v) = v.filter(|v| v.is_finite()) {
+                *text = buffer.format_finite(v).as_bytes();
+            }
+        }
+        for (text, &(key, v)) in texts.iter().zip(batch) {
+            if v.is_some() {
+                out.extend_from_slice(key);
+                out.extend_from_slice(text);
+            }
+        }
     }
 }
 
