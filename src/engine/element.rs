@@ -206,17 +206,43 @@ fn sqrt_upper(v: C) -> C {
     if root.im < 0.0 { -root } else { root }
 }
 
-impl BarElement {
-    /// Build from rigidity `ea`, linear mass `m`, damping per length `c`, ω and length h.
-    pub fn new(ea: f64, m: f64, c: f64, omega: f64, h: f64) -> Self {
-        let k2 = C::new(m * omega * omega, -omega * c) / ea;
+/// What the elements of one bar section need at one ω, whatever their damping: the
+/// quotients [`BarElement::new`] would take for each, taken once. The wave solver builds
+/// every element of a link several times per solve, and the divisions were most of a
+/// build's time; the same quotients give the same element, bit for bit.
+#[derive(Debug, Clone, Copy)]
+pub struct Section {
+    ea: f64,
+    h: f64,
+    omega: f64,
+    /// `m ω² / EA`, 1/m².
+    mass_term: f64,
+    /// `EA / h`, N/m.
+    stiff: f64,
+}
+
+impl Section {
+    /// The section of rigidity `ea`, linear mass `m` and length `h` at ω.
+    pub fn new(ea: f64, m: f64, omega: f64, h: f64) -> Self {
+        Section {
+            ea,
+            h,
+            omega,
+            mass_term: m * omega * omega / ea,
+            stiff: ea / h,
+        }
+    }
+
+    /// Its element with damping per length `c`.
+    pub fn element(&self, c: f64) -> BarElement {
+        let (ea, h) = (self.ea, self.h);
+        let k2 = C::new(self.mass_term, -self.omega * c / ea);
         let w = k2 * (h * h);
         let (k11, k12) = if w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
             // z cot z and z csc z are entire in w = z² inside |w| < π²: no trigonometry.
             let n = terms(w, &SERIES_TERMS);
             let (g, s) = horner2(&ZCOT, &ZCSC, n, w);
-            let stiff = ea / h;
-            (g * stiff, -s * stiff)
+            (g * self.stiff, -s * self.stiff)
         } else {
             let kappa = sqrt_upper(k2);
             let (cot, csc) = cot_csc(kappa * h);
@@ -224,6 +250,13 @@ impl BarElement {
             (s * cot, -s * csc)
         };
         BarElement { ea, h, k11, k12, w }
+    }
+}
+
+impl BarElement {
+    /// Build from rigidity `ea`, linear mass `m`, damping per length `c`, ω and length h.
+    pub fn new(ea: f64, m: f64, c: f64, omega: f64, h: f64) -> Self {
+        Section::new(ea, m, omega, h).element(c)
     }
 
     /// Wavenumber κ with Im κ ≥ 0, 1/m (from w = (κh)²; not stored: the assembly needs

@@ -13,7 +13,7 @@ use num_complex::Complex64 as C;
 
 use super::case::{Case, DampingMode, End, WaveOptions};
 use super::chain::{Chain, Link, ToolAs};
-use super::element::BarElement;
+use super::element::{BarElement, Section};
 use super::tridiag::{self, BlockTridiag};
 
 /// The Newton system: real and imaginary parts of each unknown form a pair, so each
@@ -456,6 +456,7 @@ fn solve_chain(
             _ => 0.0,
         })
         .collect();
+    let sections = sections(&chain, omega);
     let floor = opts.x_floor * delta;
     let self_consistent =
         opts.damping == DampingMode::SelfConsistent && coef.iter().any(|&c| c > 0.0);
@@ -473,6 +474,7 @@ fn solve_chain(
         chain: &chain,
         win: std::cell::Cell::new(Window::full(&chain)),
         coef: &coef,
+        sections: &sections,
         visc,
         omega,
         floor,
@@ -506,6 +508,18 @@ fn solve_chain(
         convergence,
         omega,
     })
+}
+
+/// Each bar link's section at ω (None for the other links).
+fn sections(chain: &Chain, omega: f64) -> Vec<Option<Section>> {
+    chain
+        .links
+        .iter()
+        .map(|l| match l {
+            Link::Bar(b) => Some(Section::new(b.ea, b.m, omega, b.h)),
+            _ => None,
+        })
+        .collect()
 }
 
 /// Amplitude (fraction of δ) below which the string is cut from the iteration: where
@@ -565,6 +579,8 @@ struct Ctx<'a> {
     /// The nodes iterated on (see [`Window`]).
     win: std::cell::Cell<Window>,
     coef: &'a [f64],
+    /// Each bar link's section at ω (None for the other links).
+    sections: &'a [Option<Section>],
     visc: f64,
     omega: f64,
     floor: f64,
@@ -644,13 +660,8 @@ impl Ctx<'_> {
                 } else {
                     0.0
                 };
-                Some(BarElement::new(
-                    b.ea,
-                    b.m,
-                    self.visc + coulomb,
-                    self.omega,
-                    b.h,
-                ))
+                let section = self.sections[i].expect("a bar's section");
+                Some(section.element(self.visc + coulomb))
             };
             built[i] = x[i];
         }
@@ -1274,11 +1285,13 @@ mod newton_tests {
                 _ => 0.0,
             })
             .collect();
+        let sections = sections(&sol.chain, omega);
         let ctx = Ctx {
             case,
             chain: &sol.chain,
             win: std::cell::Cell::new(Window::full(&sol.chain)),
             coef: &coef,
+            sections: &sections,
             visc: case.well.viscous_damping,
             omega,
             floor: opts.x_floor * delta,
