@@ -447,15 +447,7 @@ fn solve_chain(
     let visc = case.well.viscous_damping;
     let mut sys = System::new(&chain);
     let nl = chain.links.len();
-    // Coulomb coefficient 4 μ q / (π ω) per link; c = visc + coef / X.
-    let coef: Vec<f64> = chain
-        .links
-        .iter()
-        .map(|l| match l {
-            Link::Bar(b) => 4.0 * mu * b.q / (std::f64::consts::PI * omega),
-            _ => 0.0,
-        })
-        .collect();
+    let coef = coulomb_coefficients(&chain, mu, omega);
     let sections = sections(&chain, omega);
     let floor = opts.x_floor * delta;
     let self_consistent =
@@ -508,6 +500,19 @@ fn solve_chain(
         convergence,
         omega,
     })
+}
+
+/// The Coulomb coefficient `4 μ q / (π ω)` of each link (0 but for bars): its damping
+/// is `c = visc + coef / X`.
+fn coulomb_coefficients(chain: &Chain, mu: f64, omega: f64) -> Vec<f64> {
+    chain
+        .links
+        .iter()
+        .map(|l| match l {
+            Link::Bar(b) => 4.0 * mu * b.q / (std::f64::consts::PI * omega),
+            _ => 0.0,
+        })
+        .collect()
 }
 
 /// Each bar link's section at ω (None for the other links).
@@ -1274,17 +1279,7 @@ mod newton_tests {
     fn step(case: &Case, sol: &WaveSolution, u0: &[C], used: &[f64], target: &[f64]) -> Vec<C> {
         let opts = case.wave_options();
         let (omega, delta) = (case.aot.omega(), case.aot.delta());
-        let coef: Vec<f64> = sol
-            .chain
-            .links
-            .iter()
-            .map(|l| match l {
-                Link::Bar(b) => {
-                    4.0 * case.well.friction_factor * b.q / (std::f64::consts::PI * omega)
-                }
-                _ => 0.0,
-            })
-            .collect();
+        let coef = coulomb_coefficients(&sol.chain, case.well.friction_factor, omega);
         let sections = sections(&sol.chain, omega);
         let ctx = Ctx {
             case,
