@@ -143,6 +143,7 @@ const JACOBIAN_TERMS: [usize; 6] = [4, 5, 6, 9, 11, 17];
 const FACTORIAL_TERMS: [usize; 6] = [5, 6, 7, 8, 10, 10];
 
 /// The count of `counts` for the range of [`TERM_BUCKETS`] that `w` falls in.
+#[inline(always)]
 fn terms(w: C, counts: &[usize; 6]) -> usize {
     let a = w.norm_sqr();
     counts[TERM_BUCKETS
@@ -154,6 +155,7 @@ fn terms(w: C, counts: &[usize; 6]) -> usize {
 /// `(Σ aₙ wⁿ, Σ bₙ wⁿ)` over the first `n` coefficients by Horner's rule, interleaved;
 /// dispatched to a fixed length for each term count the callers use, so that the loop
 /// unrolls (the element build is the wave solver's innermost work).
+#[inline(always)]
 fn horner2(a: &[f64], b: &[f64], n: usize, w: C) -> (C, C) {
     match n {
         4 => horner2_fixed::<4>(a, b, w),
@@ -176,6 +178,7 @@ fn horner2(a: &[f64], b: &[f64], n: usize, w: C) -> (C, C) {
     }
 }
 
+#[inline(always)]
 fn horner2_fixed<const N: usize>(a: &[f64], b: &[f64], w: C) -> (C, C) {
     let (a, b): (&[f64; N], &[f64; N]) = (
         a[..N].try_into().expect("N coefficients"),
@@ -191,6 +194,7 @@ fn horner2_fixed<const N: usize>(a: &[f64], b: &[f64], w: C) -> (C, C) {
 
 /// The square root of `v` with `Im ≥ 0`, algebraically (num-complex goes through polar
 /// form: a hypot, an atan2 and a sin_cos).
+#[inline(always)]
 fn sqrt_upper(v: C) -> C {
     let r = (v.re * v.re + v.im * v.im).sqrt();
     if r == 0.0 || !r.is_finite() {
@@ -234,6 +238,13 @@ impl Section {
     }
 
     /// Its element with damping per length `c`.
+    ///
+    /// Forced inline, with the helpers it calls (`terms`, `horner2`, `cot_csc`,
+    /// `sqrt_upper`): a build is a few dozen flops, called for every element several
+    /// times a solve, and LLVM kept each a call. Inlined (with the block solve's
+    /// `pivot_row`) they cut a baseline wave solve's instructions by 7 % (callgrind): the
+    /// inlining the PGO build found for itself.
+    #[inline(always)]
     pub fn element(&self, c: f64) -> BarElement {
         let (ea, h) = (self.ea, self.h);
         let k2 = C::new(self.mass_term, -self.omega * c / ea);
@@ -332,6 +343,7 @@ impl BarElement {
 }
 
 /// `(cot z, csc z)` for `Im z ≥ 0`, finite for any `Im z`.
+#[inline(always)]
 fn cot_csc(z: C) -> (C, C) {
     if z.im < DIRECT_LIMIT {
         let (s, c) = sin_cos(z);

@@ -530,7 +530,9 @@ impl BlockTridiag {
 /// A row of a block elimination: fold in its coupling to the row already eliminated
 /// (`done`: the coupling, that row's factor and right-hand side), then scale its
 /// coupling to the row not yet eliminated (`far`) and its right-hand side by the inverse
-/// of its pivot block. None if that block is singular.
+/// of its pivot block. None if that block is singular. Forced inline: it runs once per
+/// row of every Newton step, and as a call its blocks went by pointer through memory.
+#[inline(always)]
 fn pivot_row(
     mut d: [f64; 4],
     mut r: [f64; 2],
