@@ -95,10 +95,47 @@ fn numbers(out: &mut Vec<u8>, fields: &[(&[u8], Option<f64>)]) {
         }
         for (text, &(key, v)) in texts.iter().zip(batch) {
             if v.is_some() {
-                out.extend_from_slice(key);
-                out.extend_from_slice(text);
+                field(out, key, text);
             }
         }
+    }
+}
+
+/// Longest key or number [`field`] copies inline (keys are at most 22 bytes, numbers
+/// 24); longer ones (none today) take `extend_from_slice`.
+const SHORT: usize = 32;
+
+/// Append `key` then `text`. As two `extend_from_slice` calls each is a call into
+/// memmove for a few bytes of varying length: 8,300 calls per baseline reply, 2 % of
+/// the server's time under load. Here they are fixed-size stores into zeroed room,
+/// which is then cut to length.
+fn field(out: &mut Vec<u8>, key: &[u8], text: &[u8]) {
+    if key.len() > SHORT || text.len() > SHORT {
+        out.extend_from_slice(key);
+        out.extend_from_slice(text);
+        return;
+    }
+    let at = out.len();
+    out.extend_from_slice(&[0; 2 * SHORT]);
+    let room = &mut out[at..at + 2 * SHORT];
+    put(room, key);
+    put(&mut room[key.len()..], text);
+    out.truncate(at + key.len() + text.len());
+}
+
+/// Copy `src` (at most [`SHORT`] bytes) to the start of `dst` as two fixed-size copies
+/// that overlap in the middle, the way memcpy itself copies a short run, but inline.
+fn put(dst: &mut [u8], src: &[u8]) {
+    fn two<const K: usize>(dst: &mut [u8], src: &[u8]) {
+        let n = src.len();
+        dst[..K].copy_from_slice(&src[..K]);
+        dst[n - K..n].copy_from_slice(&src[n - K..]);
+    }
+    match src.len() {
+        16..=SHORT => two::<16>(dst, src),
+        8..=15 => two::<8>(dst, src),
+        4..=7 => two::<4>(dst, src),
+        n => dst[..n].copy_from_slice(src),
     }
 }
 
@@ -165,6 +202,19 @@ mod tests {
                 String::from_utf8(fast).unwrap(),
                 String::from_utf8(derived).unwrap()
             );
+        }
+    }
+
+    #[test]
+    fn a_field_is_its_key_then_its_text_at_every_length() {
+        let bytes: Vec<u8> = (0..40u8).map(|b| b'a' + b % 26).collect();
+        for k in 0..=SHORT + 2 {
+            for t in 0..=SHORT + 2 {
+                let (key, text) = (&bytes[..k], &bytes[40 - t..]);
+                let mut out = b"head".to_vec();
+                field(&mut out, key, text);
+                assert_eq!(out, [b"head", key, text].concat(), "key {k} text {t}");
+            }
         }
     }
 
