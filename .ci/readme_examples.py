@@ -3,10 +3,10 @@
     python3 .ci/readme_examples.py http://127.0.0.1:PORT [README.md]
 
 Every ```sh block of the README that talks to localhost:8080 is run with bash in a
-scratch directory, with the address replaced by the given one and two wrappers on the
-PATH's commands: `curl` adds --fail-with-body (an HTTP error fails the command) and
-`head` drains what it does not print (so the upstream curl or python3 does not die of a
-closed pipe). A command that fails, or prints nothing and writes no file, fails the
+scratch directory, with the address replaced by the given one and two shell functions
+in front of the commands of the same name: `curl` adds --fail-with-body (an HTTP error
+fails the command) and `head` drains what it does not print (so the upstream curl or
+python3 does not die of a closed pipe). A command that fails, or prints nothing and writes no file, fails the
 check. Where the text after a block says what it "gives", each `"object": {"key":
 number, ...}` group quoted there is compared with the reply, to the digits quoted.
 
@@ -26,6 +26,9 @@ curl() { command curl --fail-with-body "$@"; }
 head() { command head "$@"; cat >/dev/null; }
 set -o pipefail
 """
+# Seconds one README command may take (the slowest, a 174-candidate placement scan, takes
+# well under one).
+TIMEOUT = 120
 
 
 def blocks(text):
@@ -95,12 +98,17 @@ def main():
             ran += 1
             live = cmd.replace("http://localhost:8080", base).replace("localhost:8080", base)
             with tempfile.TemporaryDirectory() as scratch:
-                proc = subprocess.run(["bash", "-c", WRAPPERS + live], cwd=scratch,
-                                      capture_output=True, timeout=120)
+                try:
+                    proc = subprocess.run(["bash", "-c", WRAPPERS + live], cwd=scratch,
+                                          capture_output=True, timeout=TIMEOUT)
+                except subprocess.TimeoutExpired:
+                    proc = None
                 files = {n: os.path.getsize(os.path.join(scratch, n)) for n in os.listdir(scratch)}
             first = cmd.strip().splitlines()[-1].strip()[:90]
             problems = []
-            if proc.returncode != 0:
+            if proc is None:
+                problems.append(f"no answer within {TIMEOUT} s")
+            elif proc.returncode != 0:
                 problems.append(f"exit {proc.returncode}: {proc.stderr.decode(errors='replace')[-400:]}"
                                 f" {proc.stdout.decode(errors='replace')[-400:]}")
             elif not proc.stdout.strip() and not any(files.values()):
