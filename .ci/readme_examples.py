@@ -8,7 +8,8 @@ in front of the commands of the same name: `curl` adds --fail-with-body (an HTTP
 fails the command) and `head` drains what it does not print (so the upstream curl or
 python3 does not die of a closed pipe). A command that fails, or prints nothing and writes no file, fails the
 check. Where the text after a block says what it "gives", each `"object": {"key":
-number, ...}` group quoted there is compared with the reply, to the digits quoted.
+number, ...}` group quoted there is compared with the reply of the block's last
+command, to the digits quoted.
 
 Blocks that start or build things (cargo, docker, kubectl) are left to the sections that
 test those.
@@ -91,10 +92,11 @@ def main():
     for block, after in blocks(text):
         if "localhost:8080" not in block or re.search(r"^\s*(cargo|docker|kubectl)\b", block, re.M):
             continue
-        figures = quoted_figures(after) if re.search(r"\bgives\b", after) else {}
-        for cmd in commands(block):
-            if "curl" not in cmd:
-                continue
+        said = quoted_figures(after) if re.search(r"\bgives\b", after) else {}
+        runs = [c for c in commands(block) if "curl" in c]
+        for n, cmd in enumerate(runs):
+            # What the prose says the block gives is the last command's reply.
+            figures = said if n == len(runs) - 1 else {}
             ran += 1
             live = cmd.replace("http://localhost:8080", base).replace("localhost:8080", base)
             with tempfile.TemporaryDirectory() as scratch:

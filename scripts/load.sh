@@ -42,15 +42,8 @@ done
 ((LOAD_RUNS <= 20)) || die "LOAD_RUNS is capped at 20 (got $LOAD_RUNS)"
 ((LOAD_THREADS <= LOAD_CONNECTIONS)) || die "LOAD_THREADS must not exceed LOAD_CONNECTIONS"
 
-need_apt() {
-    command -v apt-get >/dev/null 2>&1 || die "$1 is missing and apt-get is not available"
-    echo "load.sh: installing $1 (apt-get)"
-    export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq
-    apt-get install -y -qq "$1" >/dev/null
-}
-command -v wrk >/dev/null 2>&1 || need_apt wrk
-command -v curl >/dev/null 2>&1 || need_apt curl
+command -v wrk >/dev/null 2>&1 || apt_install wrk || die "cannot install wrk"
+command -v curl >/dev/null 2>&1 || apt_install curl || die "cannot install curl"
 
 cd "$ROOT"
 if [[ -z "${AOSD_BIN:-}" ]]; then
