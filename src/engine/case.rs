@@ -277,6 +277,8 @@ pub struct ModelSpec {
     pub max_iterations: Option<usize>,
     /// Longest element, m.
     pub element_length: Option<f64>,
+    /// The graded mesh (default true; see [`WaveOptions::graded`]).
+    pub graded: Option<bool>,
     /// Paper model bar.
     pub bar: Option<BarSpec>,
     /// Paper model fitting stiffness k_f1, N/m.
@@ -497,8 +499,11 @@ pub struct WaveOptions {
     pub tolerance: f64,
     /// Budget.
     pub max_iterations: usize,
-    /// Longest element, m.
+    /// Longest element, m (with `graded`, the element where the amplitude varies).
     pub element_length: f64,
+    /// The default graded mesh: `element_length` where the amplitude varies, up to
+    /// four times longer where it is smooth (see `wave::solve`). False: uniform.
+    pub graded: bool,
 }
 
 /// Validated paper-model settings.
@@ -573,6 +578,7 @@ impl Case {
                 tolerance: DEFAULT_TOLERANCE,
                 max_iterations: DEFAULT_MAX_ITERATIONS,
                 element_length: DEFAULT_ELEMENT_LENGTH,
+                graded: true,
             },
         }
     }
@@ -1254,6 +1260,7 @@ impl CaseSpec {
                 tolerance,
                 max_iterations,
                 element_length: h,
+                graded: m.graded.unwrap_or(true),
             }));
         }
         // Paper model: the bar defaults to the component directly above the tool.

@@ -177,6 +177,51 @@ impl Chain {
         }
     }
 
+    /// This chain with bar link `i` cut into `parts[i]` equal elements (at least one;
+    /// other links and node masses as they are). A piece of a component whose normal
+    /// force varies samples it at its own middle, as [`Chain::build`] does.
+    pub fn subdivide(&self, case: &Case, parts: &[usize]) -> Chain {
+        debug_assert_eq!(parts.len(), self.links.len());
+        let total: usize = parts.iter().map(|&k| k.max(1)).sum();
+        let mut nodes = Vec::with_capacity(total + 1);
+        let mut links = Vec::with_capacity(total);
+        nodes.push(self.nodes[0]);
+        for (i, link) in self.links.iter().enumerate() {
+            let end = self.nodes[i + 1];
+            let k = parts[i].max(1);
+            match *link {
+                Link::Bar(b) if k > 1 => {
+                    let a = self.nodes[i].s;
+                    let h = b.h / k as f64;
+                    let c = &case.components[b.comp];
+                    let varies = case.normal_force_varies(c);
+                    for j in 0..k {
+                        let s0 = a + h * j as f64;
+                        let q = if varies {
+                            case.normal_force(c, s0 + 0.5 * h)
+                        } else {
+                            b.q
+                        };
+                        links.push(Link::Bar(Bar { h, q, ..b }));
+                        nodes.push(if j + 1 == k {
+                            end
+                        } else {
+                            Node {
+                                s: s0 + h,
+                                mass: 0.0,
+                            }
+                        });
+                    }
+                }
+                _ => {
+                    links.push(*link);
+                    nodes.push(end);
+                }
+            }
+        }
+        Chain { nodes, links }
+    }
+
     /// Number of bar elements.
     pub fn bar_count(&self) -> usize {
         self.links

@@ -247,6 +247,8 @@ fn self_consistent_iteration_reaches_the_same_point_from_any_start() {
     let case = baseline().validate().unwrap();
     let mut opts = case.wave_options();
     opts.max_iterations = 2_000;
+    // The starts are per element of the uniform mesh (a start skips the graded one).
+    opts.graded = false;
     let reference = wave::solve(&case, &opts, None).unwrap();
     let delta = case.aot.delta();
     let n = reference.chain.links.len();

@@ -359,9 +359,31 @@ fn solve_mesh(
     start: Option<&[f64]>,
     purpose: Purpose,
 ) -> Result<WaveSolution, WaveError> {
-    let chain = Chain::build(case, opts.element_length, opts.excitation, ToolAs::Source);
     let coarse_h = COARSENING * opts.element_length;
     let nonlinear = opts.damping == DampingMode::SelfConsistent && case.well.friction_factor > 0.0;
+    if start.is_none()
+        && nonlinear
+        && opts.graded
+        && purpose == Purpose::Answer
+        && case.length() / coarse_h >= MIN_COARSE_ELEMENTS as f64
+    {
+        // The graded mesh: the coarse answer, its elements cut where it varies.
+        let coarse_opts = WaveOptions {
+            element_length: coarse_h,
+            tolerance: opts.tolerance.max(COARSE_TOLERANCE),
+            graded: false,
+            ..*opts
+        };
+        let coarse = solve_mesh(case, &coarse_opts, None, Purpose::Start)?;
+        let parts = grading(case, &coarse, opts.element_length);
+        let chain = coarse.chain.subdivide(case, &parts);
+        let initial = coarse.linear_at_nodes(&chain);
+        let mut sol = solve_chain(case, opts, chain, None, Some(&initial), purpose)?;
+        sol.convergence.coarse_iterations =
+            coarse.convergence.iterations + coarse.convergence.coarse_iterations;
+        return Ok(sol);
+    }
+    let chain = Chain::build(case, opts.element_length, opts.excitation, ToolAs::Source);
     if start.is_none()
         && nonlinear
         && chain.bar_count() > 2 * MIN_COARSE_ELEMENTS
@@ -373,6 +395,7 @@ fn solve_mesh(
         let coarse_opts = WaveOptions {
             element_length: coarse_h,
             tolerance: opts.tolerance.max(COARSE_TOLERANCE),
+            graded: false,
             ..*opts
         };
         let coarse = solve_mesh(case, &coarse_opts, None, Purpose::Start)?;
@@ -384,6 +407,79 @@ fn solve_mesh(
     }
     solve_chain(case, opts, chain, start, None, purpose)
 }
+
+/// How many pieces each link of a coarse answer is cut into for the graded mesh.
+///
+/// An exact element's only mesh error is its constant damping `coef / X` where the
+/// amplitude varies over it. So a bar with Coulomb damping is cut to elements of `h` (as
+/// the uniform mesh has them) where its amplitude (or normal force, as a relative
+/// change times X) varies, over it or a neighbour, by more than [`GRADE_FULL`] of
+/// `√(X δ)`, and to twice that where by more than [`GRADE_HALF`]; the rest keep the
+/// coarse length. The scale `√(X δ)` sits between δ, which would let the decaying
+/// string's small amplitudes lose digits relative to themselves, and X itself, which
+/// would refine all of it: against a 0.375 m reference the graded mesh's errors stay
+/// within those of the uniform one (tests below, README).
+fn grading(case: &Case, coarse: &WaveSolution, h: f64) -> Vec<usize> {
+    let chain = &coarse.chain;
+    let delta = case.aot.delta();
+    let varies: Vec<f64> = chain
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, link)| match link {
+            Link::Bar(b) if b.q > 0.0 => {
+                let (xa, xb) = (abs(coarse.u[i]), abs(coarse.u[i + 1]));
+                let mean = 0.5 * (xa + xb);
+                let mut change = (xa - xb).abs();
+                if case.normal_force_varies(&case.components[b.comp]) {
+                    let q = |j: usize| match chain.links.get(j) {
+                        Some(Link::Bar(n)) if n.comp == b.comp => n.q,
+                        _ => b.q,
+                    };
+                    let dq = (q(i + 1) - q(i.wrapping_sub(1))).abs();
+                    change = change.max(mean * dq / (2.0 * b.q));
+                }
+                change / (mean.max(GRADE_FLOOR * delta) * delta).sqrt()
+            }
+            _ => 0.0,
+        })
+        .collect();
+    let n = varies.len();
+    chain
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, link)| match link {
+            Link::Bar(b) if b.q > 0.0 => {
+                let eta = varies[i.saturating_sub(1)..(i + 2).min(n)]
+                    .iter()
+                    .fold(0.0f64, |a, &v| a.max(v));
+                let most = (b.h / h).ceil().max(1.0) as usize;
+                if eta > GRADE_FULL {
+                    most
+                } else if eta > GRADE_HALF {
+                    most.div_ceil(2)
+                } else {
+                    1
+                }
+            }
+            _ => 1,
+        })
+        .collect()
+}
+
+/// Amplitude change over a coarse element, as a fraction of `√(X δ)`, above which the
+/// graded mesh cuts it to the finest elements. Against a 0.375 m reference on the
+/// baseline at μ 0.05/0.2/0.5/1 and uniform strings of 2, 4 and 8 km, the graded 3 m
+/// mesh's largest error is within 0.03 % of the peak on every case, as the uniform
+/// one's; its relative error where |U| exceeds 1 % of the peak is within 17 % of the
+/// uniform mesh's (4.1e-4 against 3.5e-4 on 8 km, lower on four cases). The baseline
+/// has 659 elements instead of 1,349.
+const GRADE_FULL: f64 = 0.02;
+/// Above this, to elements of twice the finest length.
+const GRADE_HALF: f64 = 0.005;
+/// Amplitude (fraction of δ) under which the scale stops shrinking: the floor's.
+const GRADE_FLOOR: f64 = 1e-4;
 
 /// Relative change of an element's amplitude below which it is not rebuilt (its
 /// amplitude stays what it was built with, and the residual is measured against that).
@@ -1131,7 +1227,12 @@ mod window_tests {
             long(8_000.0, 0.6),
         ];
         for case in cases {
-            let opts = case.wave_options();
+            // On the uniform mesh, where each case's last step starts below LAST_STEP
+            // (the graded one reaches some of them in a step from farther out).
+            let opts = WaveOptions {
+                graded: false,
+                ..case.wave_options()
+            };
             let merged = solve(&case, &opts, None).expect("solves");
             tests_hook::NO_LAST_STEP.with(|h| h.set(true));
             let apart = solve(&case, &opts, None).expect("solves");
@@ -1146,7 +1247,9 @@ mod window_tests {
             assert_eq!(
                 merged.convergence.iterations + 1,
                 apart.convergence.iterations,
-                "one solve fewer"
+                "one solve fewer: {:?} {:?}",
+                merged.convergence,
+                apart.convergence
             );
         }
     }
@@ -1365,5 +1468,128 @@ mod newton_tests {
         let (r1, r2) = (errors[0].1 / errors[0].0, errors[1].1 / errors[1].0);
         assert!(errors[0].1 < 0.1 * errors[0].0, "{errors:?}");
         assert!(r2 < 0.3 * r1, "not quadratic: {errors:?}");
+    }
+}
+
+#[cfg(test)]
+mod graded_tests {
+    use super::*;
+    use crate::engine::case::{Excitation, samples};
+
+    /// |U| at 81 points along the string.
+    fn profile(case: &Case, h: f64, graded: bool) -> (Vec<f64>, usize) {
+        let opts = WaveOptions {
+            element_length: h,
+            graded,
+            ..case.wave_options()
+        };
+        let sol = solve(case, &opts, None).expect("solves");
+        assert!(sol.convergence.converged, "{:?}", sol.convergence);
+        let len = case.length();
+        let amps = (0..=80)
+            .map(|k| abs(sol.probe(k as f64 * len / 80.0, true).u))
+            .collect();
+        (amps, sol.chain.bar_count())
+    }
+
+    /// (largest error / peak, largest relative error where |U| > 1 % of the peak).
+    fn errors(a: &[f64], reference: &[f64]) -> (f64, f64) {
+        let peak = reference.iter().copied().fold(0.0, f64::max);
+        let worst = a
+            .iter()
+            .zip(reference)
+            .map(|(x, r)| (x - r).abs())
+            .fold(0.0, f64::max);
+        let local = a
+            .iter()
+            .zip(reference)
+            .filter(|(_, r)| **r > 0.01 * peak)
+            .map(|(x, r)| (x - r).abs() / r)
+            .fold(0.0, f64::max);
+        (worst / peak, local)
+    }
+
+    #[test]
+    fn the_graded_mesh_is_as_accurate_as_the_uniform_one_with_fewer_elements() {
+        let mut cases = Vec::new();
+        for mu in [0.2, 0.5] {
+            let mut spec = samples::baseline();
+            spec.well.friction_factor = mu;
+            cases.push((format!("baseline μ {mu}"), spec.validate().expect("valid")));
+        }
+        cases.push((
+            "4 km".into(),
+            samples::uniform_above(4_000.0, 0.2, 30.0)
+                .validate()
+                .expect("valid"),
+        ));
+        for (name, case) in cases {
+            let (reference, _) = profile(&case, 0.75, false);
+            let (uniform, n_uniform) = profile(&case, 3.0, false);
+            let (graded, n_graded) = profile(&case, 3.0, true);
+            let (eu, lu) = errors(&uniform, &reference);
+            let (eg, lg) = errors(&graded, &reference);
+            // Against 0.75 m, whose own error is a sixteenth of 3 m's.
+            assert!(eg <= 1.1 * eu + 2e-5, "{name}: {eg:.3e} vs {eu:.3e}");
+            assert!(lg <= 1.2 * lu + 2e-5, "{name}: {lg:.3e} vs {lu:.3e}");
+            assert!(eg < 1e-3, "{name}: within 0.1 % of the peak");
+            assert!(
+                2 * n_graded < n_uniform,
+                "{name}: {n_graded} elements against {n_uniform}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_string_without_coulomb_damping_keeps_the_coarse_elements() {
+        // μ = 0: the elements are exact, nothing to grade (and no iteration to start).
+        let mut spec = samples::baseline();
+        spec.well.friction_factor = 0.0;
+        spec.well.viscous_damping = Some(200.0);
+        let case = spec.validate().expect("valid");
+        let (graded, _) = profile(&case, 3.0, true);
+        let (uniform, _) = profile(&case, 3.0, false);
+        assert_eq!(graded, uniform, "the same uniform mesh: nothing is graded");
+    }
+
+    #[test]
+    fn subdividing_keeps_the_string_its_points_and_its_ends() {
+        let case = samples::baseline().validate().expect("valid");
+        let coarse = Chain::build(&case, 12.0, Excitation::Displacement, ToolAs::Source);
+        let parts: Vec<usize> = (0..coarse.links.len()).map(|i| 1 + i % 4).collect();
+        let fine = coarse.subdivide(&case, &parts);
+        let bars = |c: &Chain| -> f64 {
+            c.links
+                .iter()
+                .map(|l| match l {
+                    Link::Bar(b) => b.h,
+                    _ => 0.0,
+                })
+                .sum()
+        };
+        assert!((bars(&fine) - bars(&coarse)).abs() < 1e-9);
+        assert!((bars(&fine) - case.length()).abs() < 1e-9);
+        let expected: usize = coarse
+            .links
+            .iter()
+            .zip(&parts)
+            .map(|(l, &k)| if matches!(l, Link::Bar(_)) { k } else { 1 })
+            .sum();
+        assert_eq!(fine.links.len(), expected);
+        assert_eq!(fine.nodes.len(), fine.links.len() + 1);
+        // Nodes climb (a jump's two nodes share s), every coarse node is a fine one.
+        assert!(fine.nodes.windows(2).all(|w| w[1].s >= w[0].s));
+        for node in &coarse.nodes {
+            assert!(fine.nodes.iter().any(|f| f.s.to_bits() == node.s.to_bits()));
+        }
+        let jumps = |c: &Chain| {
+            c.links
+                .iter()
+                .filter(|l| matches!(l, Link::Jump { .. }))
+                .count()
+        };
+        assert_eq!(jumps(&fine), jumps(&coarse));
+        let mass = |c: &Chain| c.nodes.iter().map(|n| n.mass).sum::<f64>();
+        assert_eq!(mass(&fine).to_bits(), mass(&coarse).to_bits());
     }
 }

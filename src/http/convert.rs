@@ -166,6 +166,7 @@ impl CaseParts<'_> {
             } else {
                 u.o(Q::Length, m.element_length)
             },
+            graded: m.mesh.map(|mesh| mesh == MeshType::Graded),
             bar: m.bar.as_ref().map(|b| ec::BarSpec {
                 length: u.v(Q::Length, b.length),
                 od: u.o(Q::Diameter, b.od),
@@ -427,6 +428,11 @@ pub fn resolved_inputs(case: &ec::Case, units: Units) -> Case {
             tolerance: Some(w.tolerance),
             max_iterations: Some(w.max_iterations as u32),
             element_length: Some(o.v(Q::Length, w.element_length)),
+            mesh: Some(if w.graded {
+                MeshType::Graded
+            } else {
+                MeshType::Uniform
+            }),
             ..Model::default()
         },
         ec::Model::Paper(p) => Model {

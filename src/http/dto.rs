@@ -282,6 +282,17 @@ pub enum DampingType {
     Paper,
 }
 
+/// The wave model's mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum MeshType {
+    /// Elements of `element_length` where the amplitude varies, up to four times longer
+    /// where it is smooth, the string sticks or there is no Coulomb damping (default).
+    Graded,
+    /// Every element at most `element_length`.
+    Uniform,
+}
+
 /// Modal load normalisation (paper model).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
@@ -336,12 +347,20 @@ pub struct Model {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_iterations: Option<u32>,
     /// Longest mesh element: m | ft. Wave: default 3 m (within 0.1 % of the
-    /// mesh-converged answer). Time_domain: linear elements with lumped mass, default 1 m
+    /// mesh-converged answer), with `mesh` graded the element where the amplitude varies. Time_domain: linear elements with lumped mass, default 1 m
     /// (3.2808 ft; ≈ 0.3–0.4 % δ from the converged answer on the baseline), in
     /// [0.01, 1000] m and at most λ/20 of the shortest wavelength at f; the comparison's
     /// wave model keeps its own 3 m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub element_length: Option<f64>,
+    /// Wave: the mesh (default `graded`): `element_length` where the amplitude varies over
+    /// an element of the coarse start four times longer (by more than 2 % δ, or 0.5 % δ
+    /// for twice the length), that start's elements where it is smooth, where the string
+    /// sticks and where there is no Coulomb damping. As accurate as `uniform` on the
+    /// tested cases (the baseline within 0.03 % of the mesh-converged answer both ways)
+    /// with 40 % of its elements there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<MeshType>,
     /// Time_domain: time step as a fraction of the explicit (CFL) stability limit
     /// `2/ω_max`, in (0, 1] (default 0.9); the step is rounded down to a whole multiple of
     /// 64 steps per period (at least 128).

@@ -268,3 +268,56 @@ async fn csv_and_svg_representations() {
     let res = app.post_accept("/v1/sweep", &sweep, "image/svg+xml").await;
     assert_eq!(res.status(), 200);
 }
+
+#[tokio::test]
+async fn the_graded_mesh_is_the_default_and_a_uniform_one_can_be_asked_for() {
+    let app = spawn_app().await;
+    let base = app.example("aot3-baseline").await;
+    let graded = app.ok("/v1/response", &base).await;
+    assert_eq!(graded["inputs"]["model"]["mesh"], "graded");
+    let mut uniform_req = base.clone();
+    uniform_req["model"]["mesh"] = json!("uniform");
+    let uniform = app.ok("/v1/response", &uniform_req).await;
+    assert_eq!(uniform["inputs"]["model"]["mesh"], "uniform");
+    let size = |b: &serde_json::Value| b["solver"]["size"].as_u64().unwrap();
+    // 3 m where the amplitude varies, 12 m elsewhere: fewer than half the elements.
+    assert!(
+        2 * size(&graded) < size(&uniform),
+        "{} vs {}",
+        size(&graded),
+        size(&uniform)
+    );
+    // The same answer within the mesh error (both within 0.03 % of the peak of a 0.375 m
+    // mesh's): every station within 1e-3 δ, the summary within 0.1 %.
+    let delta = graded["excitation"]["displacement"].as_f64().unwrap();
+    let (a, b) = (
+        graded["stations"].as_array().unwrap(),
+        uniform["stations"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(x["distance_from_bit"], y["distance_from_bit"]);
+        let (u, v) = (
+            x["displacement"].as_f64().unwrap(),
+            y["displacement"].as_f64().unwrap(),
+        );
+        assert!((u - v).abs() < 1e-3 * delta, "{x} vs {y}");
+    }
+    for key in [
+        "bit_displacement",
+        "tool_displacement",
+        "max_sensitive_acceleration_g",
+    ] {
+        let (u, v) = (
+            graded["summary"][key].as_f64().unwrap(),
+            uniform["summary"][key].as_f64().unwrap(),
+        );
+        assert!((u - v).abs() <= 1e-3 * v.abs(), "{key}: {u} vs {v}");
+    }
+    // Anything else is refused, naming the field.
+    let mut bad = base.clone();
+    bad["model"]["mesh"] = json!("adaptive");
+    let (status, body, pointers) = problem(app.post_json("/v1/response", &bad).await).await;
+    assert!(status == 400 || status == 422, "{status} {body}");
+    assert!(pointers.iter().any(|p| p == "/model/mesh"), "{body}");
+}

@@ -57,6 +57,13 @@ async fn the_default_normal_force_leaves_every_example_unchanged() {
     let app = spawn_app().await;
     let golden: Value = serde_json::from_str(GOLDEN).unwrap();
     for (name, g) in golden.as_object().unwrap() {
+        // The recording was made on the uniform 3 m mesh (the graded default moves the
+        // answers within the mesh error, ~1e-5 of the peak force here).
+        let mut g = g.clone();
+        let request = &mut g["request"];
+        if request["model"]["type"] != "paper" {
+            request["model"]["mesh"] = json!("uniform");
+        }
         let mut explicit = g["request"].clone();
         explicit["well"]["normal_force"] = json!("inclination");
         let implicit_body = app.ok("/v1/response", &g["request"]).await;
