@@ -361,37 +361,20 @@ fn solve_mesh(
 ) -> Result<WaveSolution, WaveError> {
     let coarse_h = COARSENING * opts.element_length;
     let nonlinear = opts.damping == DampingMode::SelfConsistent && case.well.friction_factor > 0.0;
+    // The graded mesh is cut from the coarse answer; the uniform one is built.
+    let graded = opts.graded && purpose == Purpose::Answer;
+    let uniform =
+        (!graded).then(|| Chain::build(case, opts.element_length, opts.excitation, ToolAs::Source));
     if start.is_none()
         && nonlinear
-        && opts.graded
-        && purpose == Purpose::Answer
-        && case.length() / coarse_h >= MIN_COARSE_ELEMENTS as f64
-    {
-        // The graded mesh: the coarse answer, its elements cut where it varies.
-        let coarse_opts = WaveOptions {
-            element_length: coarse_h,
-            tolerance: opts.tolerance.max(COARSE_TOLERANCE),
-            graded: false,
-            ..*opts
-        };
-        let coarse = solve_mesh(case, &coarse_opts, None, Purpose::Start)?;
-        let parts = grading(case, &coarse, opts.element_length);
-        let chain = coarse.chain.subdivide(case, &parts);
-        let initial = coarse.linear_at_nodes(&chain);
-        let mut sol = solve_chain(case, opts, chain, None, Some(&initial), purpose)?;
-        sol.convergence.coarse_iterations =
-            coarse.convergence.iterations + coarse.convergence.coarse_iterations;
-        return Ok(sol);
-    }
-    let chain = Chain::build(case, opts.element_length, opts.excitation, ToolAs::Source);
-    if start.is_none()
-        && nonlinear
-        && chain.bar_count() > 2 * MIN_COARSE_ELEMENTS
+        && uniform
+            .as_ref()
+            .is_none_or(|c| c.bar_count() > 2 * MIN_COARSE_ELEMENTS)
         && case.length() / coarse_h >= MIN_COARSE_ELEMENTS as f64
     {
         // Start from the converged answer on a mesh COARSENING times coarser (recursively):
         // it puts the front where the vibration dies close to its place, inside
-        // Newton's basin.
+        // Newton's basin. The graded mesh cuts that answer's elements where it varies.
         let coarse_opts = WaveOptions {
             element_length: coarse_h,
             tolerance: opts.tolerance.max(COARSE_TOLERANCE),
@@ -399,12 +382,20 @@ fn solve_mesh(
             ..*opts
         };
         let coarse = solve_mesh(case, &coarse_opts, None, Purpose::Start)?;
+        let chain = uniform.unwrap_or_else(|| {
+            coarse
+                .chain
+                .subdivide(case, &grading(case, &coarse, opts.element_length))
+        });
         let initial = coarse.linear_at_nodes(&chain);
         let mut sol = solve_chain(case, opts, chain, None, Some(&initial), purpose)?;
         sol.convergence.coarse_iterations =
             coarse.convergence.iterations + coarse.convergence.coarse_iterations;
         return Ok(sol);
     }
+    let chain = uniform.unwrap_or_else(|| {
+        Chain::build(case, opts.element_length, opts.excitation, ToolAs::Source)
+    });
     solve_chain(case, opts, chain, start, None, purpose)
 }
 
@@ -474,7 +465,7 @@ fn grading(case: &Case, coarse: &WaveSolution, h: f64) -> Vec<usize> {
 /// mesh's largest error is within 0.03 % of the peak on every case, as the uniform
 /// one's; its relative error where |U| exceeds 1 % of the peak is within 17 % of the
 /// uniform mesh's (4.1e-4 against 3.5e-4 on 8 km, lower on four cases). The baseline
-/// has 659 elements instead of 1,349.
+/// has 658 elements instead of 1,348.
 const GRADE_FULL: f64 = 0.02;
 /// Above this, to elements of twice the finest length.
 const GRADE_HALF: f64 = 0.005;

@@ -358,7 +358,7 @@ pub struct Model {
     /// for twice the length), that start's elements where it is smooth, where the string
     /// sticks and where there is no Coulomb damping. As accurate as `uniform` on the
     /// tested cases (the baseline within 0.03 % of the mesh-converged answer both ways)
-    /// with 40 % of its elements there.
+    /// with half of its elements there.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<MeshType>,
     /// Time_domain: time step as a fraction of the explicit (CFL) stability limit
