@@ -126,10 +126,9 @@ pub struct Profile {
     /// bit and operation), wave model; None for the paper model or when the survey
     /// cannot be followed by minimum curvature (a warning says so).
     pub static_load: Option<Arc<SoftString>>,
-    /// Displacement phasor U at every mesh node, (s m, U m), from the bit up (both
-    /// sides of a jump); wave model only. Feeds the weight transfer, which takes |U|
-    /// (not taken for a reply that asks for none).
-    pub nodes: Vec<(f64, C)>,
+    /// The wave solution (wave model only) and its mesh's element length, m: they feed
+    /// the weight transfer, which takes |U| (not taken for a reply that asks for none).
+    pub wave: Option<(Arc<WaveSolution>, f64)>,
 }
 
 impl Profile {
@@ -138,7 +137,10 @@ impl Profile {
     /// with the friction lowered by the vibration (`slide.omega` should be the
     /// excitation's). Violations point under `/transfer`.
     pub fn weight_transfer(&self, case: &Case, slide: &Slide) -> Result<Transfer, Vec<Violation>> {
-        let amplitudes: Vec<(f64, f64)> = self.nodes.iter().map(|&(s, u)| (s, u.norm())).collect();
+        let amplitudes = match &self.wave {
+            Some((sol, h)) => sampled_amplitudes(sol, *h),
+            None => Vec::new(),
+        };
         weight_transfer_with(case, &amplitudes, slide)
     }
 
@@ -159,6 +161,31 @@ impl Profile {
         let c = case.components.get(st.component?)?;
         Some(case.normal_force(c, st.distance_from_bit))
     }
+}
+
+/// |U| at every node of a wave solution and, inside elements longer than `h` (the
+/// graded mesh's), at that spacing from the element's exact shape: (s, |U|) in metres,
+/// from the bit up (both sides of a jump). The weight transfer interpolates these
+/// linearly, so the points are as close as on the uniform mesh whatever the grading.
+pub fn sampled_amplitudes(sol: &WaveSolution, h: f64) -> Vec<(f64, f64)> {
+    use super::chain::Link;
+    let nodes = &sol.chain.nodes;
+    let mut out = Vec::with_capacity(nodes.len());
+    for (i, link) in sol.chain.links.iter().enumerate() {
+        out.push((nodes[i].s, sol.u[i].norm()));
+        if let (Link::Bar(b), Some(el)) = (link, sol.elements[i]) {
+            let k = (b.h / h * (1.0 - 1e-9)).ceil().max(1.0) as usize;
+            for j in 1..k {
+                let t = b.h * j as f64 / k as f64;
+                let (u, _) = el.interpolate(sol.u[i], sol.u[i + 1], t);
+                out.push((nodes[i].s + t, u.norm()));
+            }
+        }
+    }
+    if let (Some(n), Some(u)) = (nodes.last(), sol.u.last()) {
+        out.push((n.s, u.norm()));
+    }
+    out
 }
 
 /// |U| at every node of a wave solution, (s, |U|) in metres.
@@ -477,25 +504,26 @@ fn solve_wave(case: &Case) -> Result<Profile, SolveError> {
     }
     let peaks = sensitive_peaks(case, &sol);
     let static_load = static_load_of(case, &mut warnings);
+    let size = sol.chain.bar_count();
+    let (iterations, converged, residual, omega) = (
+        sol.convergence.iterations,
+        sol.convergence.converged,
+        sol.convergence.residual,
+        sol.omega,
+    );
     Ok(Profile {
         static_load,
-        nodes: sol
-            .chain
-            .nodes
-            .iter()
-            .map(|n| n.s)
-            .zip(sol.u.iter().copied())
-            .collect(),
+        wave: Some((Arc::new(sol), opts.element_length)),
         sensitive_peaks: peaks,
         excitation: excitation_of(case),
-        omega: sol.omega,
+        omega,
         stations,
         natural_frequencies: natural,
         solver: SolverReport {
-            iterations: sol.convergence.iterations,
-            converged: sol.convergence.converged,
-            residual: sol.convergence.residual,
-            size: sol.chain.bar_count(),
+            iterations,
+            converged,
+            residual,
+            size,
         },
         warnings,
     })
@@ -642,7 +670,7 @@ fn solve_paper(case: &Case) -> Result<Profile, SolveError> {
         natural_frequencies: natural,
         sensitive_peaks: Vec::new(),
         static_load: None,
-        nodes: Vec::new(),
+        wave: None,
         solver: SolverReport {
             iterations: sol.modes_used,
             converged: sol.converged,
@@ -820,7 +848,7 @@ pub fn solve_time_domain_with(
         sensitive_peaks: time_sensitive_peaks(case, &td),
         // The static string and the weight transfer belong to the wave model.
         static_load: None,
-        nodes: Vec::new(),
+        wave: None,
     };
     Ok(TimeProfile {
         profile,

@@ -409,7 +409,8 @@ fn solve_mesh(
 /// coarse length. The scale `√(X δ)` sits between δ, which would let the decaying
 /// string's small amplitudes lose digits relative to themselves, and X itself, which
 /// would refine all of it: against a 0.375 m reference the graded mesh's errors stay
-/// within those of the uniform one (tests below, README).
+/// within those of the uniform one (tests below, README). Sensitive components always
+/// get the finest elements: their peaks are taken over their nodes.
 fn grading(case: &Case, coarse: &WaveSolution, h: f64) -> Vec<usize> {
     let chain = &coarse.chain;
     let delta = case.aot.delta();
@@ -441,6 +442,8 @@ fn grading(case: &Case, coarse: &WaveSolution, h: f64) -> Vec<usize> {
         .iter()
         .enumerate()
         .map(|(i, link)| match link {
+            // A sensitive component's peak is taken over its nodes: always the finest.
+            Link::Bar(b) if case.components[b.comp].sensitive => (b.h / h).ceil().max(1.0) as usize,
             Link::Bar(b) if b.q > 0.0 => {
                 let eta = varies[i.saturating_sub(1)..(i + 2).min(n)]
                     .iter()
