@@ -468,7 +468,7 @@ fn grading(case: &Case, coarse: &WaveSolution, h: f64) -> Vec<usize> {
 /// mesh's largest error is within 0.03 % of the peak on every case, as the uniform
 /// one's; its relative error where |U| exceeds 1 % of the peak is within 17 % of the
 /// uniform mesh's (4.1e-4 against 3.5e-4 on 8 km, lower on four cases). The baseline
-/// has 658 elements instead of 1,348.
+/// has 659 elements instead of 1,348.
 const GRADE_FULL: f64 = 0.02;
 /// Above this, to elements of twice the finest length.
 const GRADE_HALF: f64 = 0.005;
