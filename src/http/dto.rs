@@ -347,18 +347,19 @@ pub struct Model {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_iterations: Option<u32>,
     /// Longest mesh element: m | ft. Wave: default 3 m (within 0.1 % of the
-    /// mesh-converged answer), with `mesh` graded the element where the amplitude varies. Time_domain: linear elements with lumped mass, default 1 m
-    /// (3.2808 ft; ≈ 0.3–0.4 % δ from the converged answer on the baseline), in
-    /// [0.01, 1000] m and at most λ/20 of the shortest wavelength at f; the comparison's
-    /// wave model keeps its own 3 m.
+    /// mesh-converged answer; with `mesh` graded, the element where the amplitude
+    /// varies). Time_domain: linear elements with lumped mass, default 1 m (3.2808 ft;
+    /// ≈ 0.3–0.4 % δ from the converged answer on the baseline), in [0.01, 1000] m and at
+    /// most λ/20 of the shortest wavelength at f; the comparison's wave model keeps its
+    /// own 3 m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub element_length: Option<f64>,
-    /// Wave: the mesh (default `graded`): `element_length` where the amplitude varies over
-    /// an element of the coarse start four times longer (by more than 2 % δ, or 0.5 % δ
-    /// for twice the length), that start's elements where it is smooth, where the string
-    /// sticks and where there is no Coulomb damping. As accurate as `uniform` on the
-    /// tested cases (the baseline within 0.03 % of the mesh-converged answer both ways)
-    /// with half of its elements there.
+    /// Wave: the mesh (default `graded`): `element_length` where |U| varies over an
+    /// element of the four times coarser start or its neighbour by more than 2 % of
+    /// √(X δ) (twice that length above 0.5 %) and in sensitive components; that start's
+    /// elements where |U| is smooth, where the string sticks and where there is no
+    /// Coulomb damping. As accurate as `uniform` on the tested cases (the baseline within
+    /// 0.03 % of the peak of a 0.375 m mesh's answer both ways) with half its elements.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<MeshType>,
     /// Time_domain: time step as a fraction of the explicit (CFL) stability limit
