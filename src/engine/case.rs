@@ -502,7 +502,8 @@ pub struct WaveOptions {
     /// Longest element, m (with `graded`, the element where the amplitude varies).
     pub element_length: f64,
     /// The default graded mesh: `element_length` where the amplitude varies, up to
-    /// four times longer where it is smooth (see `wave::solve`). False: uniform.
+    /// four times longer where it is smooth; sensitive components always at the finest
+    /// (the rule is on `wave::grading`). False: uniform.
     pub graded: bool,
 }
 

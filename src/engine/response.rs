@@ -190,12 +190,8 @@ pub fn sampled_amplitudes(sol: &WaveSolution, h: f64) -> Vec<(f64, f64)> {
 
 /// |U| at every node of a wave solution, (s, |U|) in metres.
 pub fn node_amplitudes(sol: &WaveSolution) -> Vec<(f64, f64)> {
-    sol.chain
-        .nodes
-        .iter()
-        .zip(&sol.u)
-        .map(|(n, u)| (n.s, u.norm()))
-        .collect()
+    // No element is longer than an infinite spacing: the nodes alone.
+    sampled_amplitudes(sol, f64::INFINITY)
 }
 
 /// Weight transfer of `case` with the vibration amplitudes `amplitudes` ((s, X), m);

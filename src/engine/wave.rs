@@ -363,8 +363,8 @@ fn solve_mesh(
     let nonlinear = opts.damping == DampingMode::SelfConsistent && case.well.friction_factor > 0.0;
     // The graded mesh is cut from the coarse answer; the uniform one is built.
     let graded = opts.graded && purpose == Purpose::Answer;
-    let uniform =
-        (!graded).then(|| Chain::build(case, opts.element_length, opts.excitation, ToolAs::Source));
+    let build = || Chain::build(case, opts.element_length, opts.excitation, ToolAs::Source);
+    let uniform = (!graded).then(build);
     if start.is_none()
         && nonlinear
         && uniform
@@ -393,9 +393,7 @@ fn solve_mesh(
             coarse.convergence.iterations + coarse.convergence.coarse_iterations;
         return Ok(sol);
     }
-    let chain = uniform.unwrap_or_else(|| {
-        Chain::build(case, opts.element_length, opts.excitation, ToolAs::Source)
-    });
+    let chain = uniform.unwrap_or_else(build);
     solve_chain(case, opts, chain, start, None, purpose)
 }
 
@@ -442,14 +440,18 @@ fn grading(case: &Case, coarse: &WaveSolution, h: f64) -> Vec<usize> {
         .iter()
         .enumerate()
         .map(|(i, link)| match link {
-            // A sensitive component's peak is taken over its nodes: always the finest.
-            Link::Bar(b) if case.components[b.comp].sensitive => (b.h / h).ceil().max(1.0) as usize,
-            Link::Bar(b) if b.q > 0.0 => {
-                let eta = varies[i.saturating_sub(1)..(i + 2).min(n)]
-                    .iter()
-                    .fold(0.0f64, |a, &v| a.max(v));
+            Link::Bar(b) => {
                 let most = (b.h / h).ceil().max(1.0) as usize;
-                if eta > GRADE_FULL {
+                // A bar without Coulomb damping is exact at any length.
+                let eta = if b.q > 0.0 {
+                    varies[i.saturating_sub(1)..(i + 2).min(n)]
+                        .iter()
+                        .fold(0.0f64, |a, &v| a.max(v))
+                } else {
+                    0.0
+                };
+                // A sensitive component's peak is taken over its nodes: always the finest.
+                if case.components[b.comp].sensitive || eta > GRADE_FULL {
                     most
                 } else if eta > GRADE_HALF {
                     most.div_ceil(2)
