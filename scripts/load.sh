@@ -146,6 +146,15 @@ if ((LOAD_RUNS > 1)); then
     cat "$WORK_DIR/median.txt" >>"$WORK_DIR/summary.txt"
 fi
 
+# The solved rate as a share of what the framework alone answers under the same load
+# (the issue asks for both; /healthz also shows the VM's speed of the moment, which
+# drifts by up to 2x between phases).
+awk '/^SUMMARY POST \/v1\/response/ { for (i = 1; i < NF; i++) if ($i == "requests/s") r = $(i + 1) + 0 }
+    /^SUMMARY GET \/healthz/ { for (i = 1; i < NF; i++) if ($i == "requests/s") h = $(i + 1) + 0 }
+    END { if (h > 0) printf "SUMMARY POST /v1/response against GET /healthz: %.2f %% of what the framework alone answers\n", 100 * r / h }' \
+    "$WORK_DIR/summary.txt" >"$WORK_DIR/ratio.txt"
+cat "$WORK_DIR/ratio.txt" >>"$WORK_DIR/summary.txt"
+
 echo
 if ((REPLY_CACHE == 0)); then served="every request solved"; else served="reply cache of $REPLY_CACHE: repeats are not solved"; fi
 echo "== summary ($LOAD_THREADS threads, $LOAD_CONNECTIONS connections, ${LOAD_SECONDS}s each, example $EXAMPLE, $served, $(nproc) CPUs shared by wrk and the server)"
