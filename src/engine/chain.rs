@@ -153,15 +153,29 @@ impl Chain {
         } else {
             1
         };
-        let h = len / n as f64;
-        let survey = case.normal_force_varies(c);
         let q_uniform = case.normal_force(c, a);
+        self.push_pieces(case, ci, (a, b), (len / n as f64, n), q_uniform);
+    }
+
+    /// Append `n` bars of length `h` of component `ci` from `a`, with their massless
+    /// upper nodes (the last at `b`). Each takes the normal force at its middle where
+    /// the component's varies, else `q`.
+    fn push_pieces(
+        &mut self,
+        case: &Case,
+        ci: usize,
+        (a, b): (f64, f64),
+        (h, n): (f64, usize),
+        q: f64,
+    ) {
+        let c = &case.components[ci];
+        let survey = case.normal_force_varies(c);
         for k in 0..n {
             let s0 = a + h * k as f64;
             let q = if survey {
                 case.normal_force(c, s0 + 0.5 * h)
             } else {
-                q_uniform
+                q
             };
             self.links.push(Link::Bar(Bar {
                 h,
@@ -183,43 +197,28 @@ impl Chain {
     pub fn subdivide(&self, case: &Case, parts: &[usize]) -> Chain {
         debug_assert_eq!(parts.len(), self.links.len());
         let total: usize = parts.iter().map(|&k| k.max(1)).sum();
-        let mut nodes = Vec::with_capacity(total + 1);
-        let mut links = Vec::with_capacity(total);
-        nodes.push(self.nodes[0]);
+        let mut fine = Chain {
+            nodes: Vec::with_capacity(total + 1),
+            links: Vec::with_capacity(total),
+        };
+        fine.nodes.push(self.nodes[0]);
         for (i, link) in self.links.iter().enumerate() {
             let end = self.nodes[i + 1];
             let k = parts[i].max(1);
             match *link {
                 Link::Bar(b) if k > 1 => {
-                    let a = self.nodes[i].s;
-                    let h = b.h / k as f64;
-                    let c = &case.components[b.comp];
-                    let varies = case.normal_force_varies(c);
-                    for j in 0..k {
-                        let s0 = a + h * j as f64;
-                        let q = if varies {
-                            case.normal_force(c, s0 + 0.5 * h)
-                        } else {
-                            b.q
-                        };
-                        links.push(Link::Bar(Bar { h, q, ..b }));
-                        nodes.push(if j + 1 == k {
-                            end
-                        } else {
-                            Node {
-                                s: s0 + h,
-                                mass: 0.0,
-                            }
-                        });
-                    }
+                    let span = (self.nodes[i].s, end.s);
+                    fine.push_pieces(case, b.comp, span, (b.h / k as f64, k), b.q);
+                    // The upper node keeps its lumped mass.
+                    *fine.nodes.last_mut().expect("pieces pushed") = end;
                 }
                 _ => {
-                    links.push(*link);
-                    nodes.push(end);
+                    fine.links.push(*link);
+                    fine.nodes.push(end);
                 }
             }
         }
-        Chain { nodes, links }
+        fine
     }
 
     /// Number of bar elements.

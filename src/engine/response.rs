@@ -500,27 +500,21 @@ fn solve_wave(case: &Case) -> Result<Profile, SolveError> {
     }
     let peaks = sensitive_peaks(case, &sol);
     let static_load = static_load_of(case, &mut warnings);
-    let size = sol.chain.bar_count();
-    let (iterations, converged, residual, omega) = (
-        sol.convergence.iterations,
-        sol.convergence.converged,
-        sol.convergence.residual,
-        sol.omega,
-    );
+    let solver = SolverReport {
+        iterations: sol.convergence.iterations,
+        converged: sol.convergence.converged,
+        residual: sol.convergence.residual,
+        size: sol.chain.bar_count(),
+    };
     Ok(Profile {
         static_load,
+        omega: sol.omega,
         wave: Some((Arc::new(sol), opts.element_length)),
         sensitive_peaks: peaks,
         excitation: excitation_of(case),
-        omega,
         stations,
         natural_frequencies: natural,
-        solver: SolverReport {
-            iterations,
-            converged,
-            residual,
-            size,
-        },
+        solver,
         warnings,
     })
 }
