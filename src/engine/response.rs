@@ -152,6 +152,12 @@ impl Profile {
             .map(|ss| ss.tension_at(st.distance_from_bit))
     }
 
+    /// [`static_tension`](Self::static_tension) of every station, in order (one pass).
+    pub fn static_tensions(&self) -> Option<Vec<f64>> {
+        let ss = self.static_load.as_ref()?;
+        Some(ss.tensions_along(self.stations.iter().map(|st| st.distance_from_bit)))
+    }
+
     /// Normal (contact) force per length at a station, N/m, as the wave model's damping
     /// uses it; None for the paper model's abstract bar.
     pub fn normal_force(&self, case: &Case, st: &Station) -> Option<f64> {

@@ -539,10 +539,12 @@ pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station
             Some(Some(q)) => Some(*q),
             _ => profile.normal_force(case, st),
         };
+    let tensions = profile.static_tensions();
     profile
         .stations
         .iter()
-        .map(|st| {
+        .enumerate()
+        .map(|(i, st)| {
             // |U| once (a hypot), then the same products as Station's own methods.
             let d = st.displacement();
             let a = w * w * d;
@@ -565,7 +567,7 @@ pub fn stations(case: &ec::Case, profile: &Profile, units: Units) -> Vec<Station
                 acceleration_g: finite(a / crate::engine::units::G),
                 axial_force: o.v(Q::Force, st.axial_force()),
                 // + 0.0: the bit's −WOB of 0 is written 0, not −0.
-                static_tension: profile.static_tension(st).map(|t| o.v(Q::Force, t) + 0.0),
+                static_tension: tensions.as_ref().map(|t| o.v(Q::Force, t[i]) + 0.0),
                 normal_force: normal_force(st).map(|q| o.v(Q::ForcePerLength, q)),
                 peak_displacement: None,
                 mean_displacement: None,

@@ -171,10 +171,12 @@ fn profile_table(
     let optional = |v: Option<f64>, q: Quantity| {
         v.map_or_else(String::new, |v| csv_num(units.from_si(q, v) + 0.0))
     };
+    let tensions = profile.static_tensions();
     let rows: Vec<Vec<String>> = profile
         .stations
         .iter()
-        .map(|s| {
+        .enumerate()
+        .map(|(i, s)| {
             vec![
                 csv_num(units.from_si(Length, s.distance_from_bit)),
                 csv_num(units.from_si(Length, s.distance_from_tool)),
@@ -186,7 +188,7 @@ fn profile_table(
                 csv_num(units.from_si(Acceleration, s.acceleration(w))),
                 csv_num(s.acceleration_g(w)),
                 csv_num(units.from_si(Force, s.axial_force())),
-                optional(profile.static_tension(s), Force),
+                optional(tensions.as_ref().map(|t| t[i]), Force),
                 optional(profile.normal_force(case, s), ForcePerLength),
             ]
         })

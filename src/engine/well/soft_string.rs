@@ -332,11 +332,32 @@ impl SoftString {
     }
     /// Axial load at `s`, N (linear between nodes).
     pub fn tension_at(&self, s: f64) -> f64 {
+        self.tension_in(self.nodes.partition_point(|x| x.s < s), s)
+    }
+    /// [`tension_at`](Self::tension_at) of each of `s`, in order. Where they ascend (a
+    /// profile's stations do) the node is found by stepping on from the last one's
+    /// instead of a binary search each: the same node, so the same value.
+    pub fn tensions_along(&self, s: impl Iterator<Item = f64>) -> Vec<f64> {
+        let n = &self.nodes;
+        let mut i = 0;
+        s.map(|s| {
+            if i > 0 && n[i - 1].s >= s {
+                i = n.partition_point(|x| x.s < s);
+            } else {
+                while i < n.len() && n[i].s < s {
+                    i += 1;
+                }
+            }
+            self.tension_in(i, s)
+        })
+        .collect()
+    }
+    /// The load at `s` where node `i` is the first at or above it.
+    fn tension_in(&self, i: usize, s: f64) -> f64 {
         let n = &self.nodes;
         if n.is_empty() {
             return 0.0;
         }
-        let i = n.partition_point(|x| x.s < s);
         if i == 0 {
             return n[0].tension;
         }
@@ -848,6 +869,46 @@ mod tests {
             pull / (mu * std::f64::consts::FRAC_PI_2).exp(),
             max_relative = 2e-5
         );
+    }
+
+    #[test]
+    fn tensions_along_a_path_are_tension_at_each_point_whatever_the_order() {
+        let c = case(
+            2000.0,
+            WellSpec {
+                friction_factor: 0.25,
+                inclination: Some(60.0),
+                ..Default::default()
+            },
+        );
+        let r = solve(
+            &c,
+            &Options {
+                wob: 20e3,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let ascending: Vec<f64> = (-2..=410).map(|k| 5.0 * f64::from(k) - 0.5).collect();
+        let nodes: Vec<f64> = r.nodes.iter().map(|n| n.s).collect();
+        let mixed = [
+            1500.0, 1500.0, 10.0, 2500.0, -1.0, 0.0, 999.5, 3.0, 3.0, 2000.0,
+        ];
+        for path in [
+            ascending.clone(),
+            ascending.into_iter().rev().collect(),
+            nodes,
+            mixed.to_vec(),
+        ] {
+            let along = r.tensions_along(path.iter().copied());
+            let each: Vec<f64> = path.iter().map(|&s| r.tension_at(s)).collect();
+            assert_eq!(along.len(), path.len());
+            for ((a, e), s) in along.iter().zip(&each).zip(&path) {
+                assert_eq!(a.to_bits(), e.to_bits(), "at s = {s}");
+            }
+        }
+        // The load varies along this string: the test compares more than one number.
+        assert!((r.tension_at(0.0) - r.tension_at(2000.0)).abs() > 1e3);
     }
 
     /// Pulling out of a build section in tension. With the curve radius R, inclination θ
