@@ -341,12 +341,13 @@ impl SoftString {
         let n = &self.nodes;
         let mut i = 0;
         s.map(|s| {
-            if i > 0 && n[i - 1].s >= s {
-                i = n.partition_point(|x| x.s < s);
-            } else {
+            if i == 0 || n[i - 1].s < s {
                 while i < n.len() && n[i].s < s {
                     i += 1;
                 }
+            } else {
+                // Behind the last one (or NaN): search.
+                i = n.partition_point(|x| x.s < s);
             }
             self.tension_in(i, s)
         })
@@ -892,7 +893,17 @@ mod tests {
         let ascending: Vec<f64> = (-2..=410).map(|k| 5.0 * f64::from(k) - 0.5).collect();
         let nodes: Vec<f64> = r.nodes.iter().map(|n| n.s).collect();
         let mixed = [
-            1500.0, 1500.0, 10.0, 2500.0, -1.0, 0.0, 999.5, 3.0, 3.0, 2000.0,
+            1500.0,
+            1500.0,
+            10.0,
+            f64::NAN,
+            2500.0,
+            -1.0,
+            0.0,
+            999.5,
+            3.0,
+            3.0,
+            2000.0,
         ];
         for path in [
             ascending.clone(),
