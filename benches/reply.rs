@@ -9,9 +9,10 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use aosd::engine::response;
+use aosd::engine::case::Case as EngineCase;
+use aosd::engine::response::{self, Profile};
 use aosd::http::convert::{self, CaseParts};
-use aosd::http::dto::Case;
+use aosd::http::dto::{Case, Units};
 use aosd::http::handlers::{self, examples::EXAMPLES};
 use criterion::{Criterion, criterion_group, criterion_main};
 
@@ -19,13 +20,23 @@ use criterion::{Criterion, criterion_group, criterion_main};
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-/// The JSON reply to one `/v1/response` request body, as the handler builds it.
-fn reply(raw: &[u8]) -> Vec<u8> {
+/// A `/v1/response` request body parsed, validated and solved, as the handler does.
+fn solved(raw: &[u8]) -> (EngineCase, Profile, Units) {
     let case: Case = serde_json::from_slice(raw).expect("the example parses");
     let units = CaseParts::from(&case).units;
     let (valid, _) = handlers::response::prepare(&case).expect("the example is valid");
     let profile = response::solve(&valid).expect("the example solves");
-    handlers::profile_json(convert::response_body(&valid, &profile, units))
+    (valid, profile, units)
+}
+
+/// The JSON reply of a solved request.
+fn json((valid, profile, units): &(EngineCase, Profile, Units)) -> Vec<u8> {
+    handlers::profile_json(convert::response_body(valid, profile, *units))
+}
+
+/// The JSON reply to one `/v1/response` request body, as the handler builds it.
+fn reply(raw: &[u8]) -> Vec<u8> {
+    json(&solved(raw))
 }
 
 fn bench_reply(c: &mut Criterion) {
@@ -40,19 +51,8 @@ fn bench_reply(c: &mut Criterion) {
     assert!(body.len() > 100_000, "a {} byte reply", body.len());
     let mut g = c.benchmark_group("baseline_reply");
     g.bench_function("request_to_json", |b| b.iter(|| reply(black_box(raw))));
-    let case: Case = serde_json::from_slice(raw).expect("the example parses");
-    let units = CaseParts::from(&case).units;
-    let (valid, _) = handlers::response::prepare(&case).expect("the example is valid");
-    let profile = response::solve(&valid).expect("the example solves");
-    g.bench_function("json_only", |b| {
-        b.iter(|| {
-            handlers::profile_json(convert::response_body(
-                black_box(&valid),
-                black_box(&profile),
-                units,
-            ))
-        })
-    });
+    let solved = solved(raw);
+    g.bench_function("json_only", |b| b.iter(|| json(black_box(&solved))));
     g.finish();
 }
 

@@ -144,15 +144,9 @@ impl Profile {
         weight_transfer_with(case, &amplitudes, slide)
     }
 
-    /// Static axial tension at a station (tension +, N): from the static string solved
-    /// with the profile, None when there is none (the paper model).
-    pub fn static_tension(&self, st: &Station) -> Option<f64> {
-        self.static_load
-            .as_ref()
-            .map(|ss| ss.tension_at(st.distance_from_bit))
-    }
-
-    /// [`static_tension`](Self::static_tension) of every station, in order (one pass).
+    /// Static axial tension at every station, in order (tension +, N): from the static
+    /// string solved with the profile, found in one pass along the stations; None when
+    /// there is none (the paper model).
     pub fn static_tensions(&self) -> Option<Vec<f64>> {
         let ss = self.static_load.as_ref()?;
         Some(ss.tensions_along(self.stations.iter().map(|st| st.distance_from_bit)))
