@@ -326,8 +326,7 @@ impl BarElement {
     /// [`Self::interpolate`] through κ and trigonometry (any `w`).
     fn interpolate_trig(&self, ua: C, ub: C, t: f64) -> (C, C) {
         let kappa = self.kappa();
-        let (s_rest, c_rest) = ratios(kappa, self.h - t, self.h);
-        let (s_t, c_t) = ratios(kappa, t, self.h);
+        let [(s_rest, c_rest), (s_t, c_t)] = ratios(kappa, [self.h - t, t], self.h);
         let u = ua * s_rest + ub * s_t;
         let n = kappa * self.ea * (-ua * c_rest + ub * c_t);
         (u, n)
@@ -369,21 +368,27 @@ fn sin_cos(z: C) -> (C, C) {
     (C::new(sx * ch, cx * sh), C::new(cx * ch, -sx * sh))
 }
 
-/// `(sin κt / sin κh, cos κt / sin κh)` for `0 ≤ t ≤ h`, `Im κ ≥ 0`, finite for any damping.
-fn ratios(kappa: C, t: f64, h: f64) -> (C, C) {
+/// `(sin κt / sin κh, cos κt / sin κh)` at each `t` of `ts` (`0 ≤ t ≤ h`, `Im κ ≥ 0`),
+/// finite for any damping. The denominator, a function of κh alone, is taken once for
+/// both points of an interpolation.
+fn ratios(kappa: C, ts: [f64; 2], h: f64) -> [(C, C); 2] {
     let zh = kappa * h;
     if zh.im < DIRECT_LIMIT {
         let inv = sin_cos(zh).0.inv();
-        let (st, ct) = sin_cos(kappa * t);
-        (st * inv, ct * inv)
+        ts.map(|t| {
+            let (st, ct) = sin_cos(kappa * t);
+            (st * inv, ct * inv)
+        })
     } else {
-        let decay = (C::i() * kappa * (h - t)).exp(); // |·| = e^{-Im κ (h−t)} ≤ 1
         let den = (C::i() * 2.0 * zh).exp() - 1.0;
-        let q_t = (C::i() * 2.0 * kappa * t).exp();
-        (
-            decay * (q_t - 1.0) / den,
-            C::i() * decay * (q_t + 1.0) / den,
-        )
+        ts.map(|t| {
+            let decay = (C::i() * kappa * (h - t)).exp(); // |·| = e^{-Im κ (h−t)} ≤ 1
+            let q_t = (C::i() * 2.0 * kappa * t).exp();
+            (
+                decay * (q_t - 1.0) / den,
+                C::i() * decay * (q_t + 1.0) / den,
+            )
+        })
     }
 }
 

@@ -12,7 +12,7 @@
 use num_complex::Complex64 as C;
 
 use super::case::{Case, DampingMode, End, WaveOptions};
-use super::chain::{Chain, Link, ToolAs};
+use super::chain::{Chain, Link, Node, ToolAs};
 use super::element::{BarElement, Section};
 use super::tridiag::{self, BlockTridiag};
 
@@ -108,21 +108,18 @@ impl WaveSolution {
 
     /// The probe, with `hint` a node index at or below every search's answer (see
     /// [`Self::probe_all`]), else bisection.
-    fn probe_from(&self, s: f64, above: bool, mut hint: Option<&mut usize>) -> Probe {
+    fn probe_from(&self, s: f64, above: bool, hint: Option<&mut usize>) -> Probe {
         let nodes = &self.chain.nodes;
         let tol = 1e-9 * (1.0 + s.abs());
-        // The first node not satisfying `below` (true on a prefix of the nodes).
-        let mut search = |below: &dyn Fn(f64) -> bool| match hint.as_deref_mut() {
-            Some(h) => (*h..nodes.len())
-                .find(|&i| !below(nodes[i].s))
-                .unwrap_or(nodes.len()),
-            None => nodes.partition_point(|nd| below(nd.s)),
-        };
-        let start = search(&|x| x < s - tol);
+        let low = s - tol;
+        let start = first_not(nodes, hint.as_deref().copied(), |x| x < low);
+        // Every node below `start` is below s − tol, so below s: the walk for `idx`
+        // starts there.
+        let from = hint.is_some().then_some(start);
         let idx = if above {
-            search(&|x| x <= s)
+            first_not(nodes, from, |x| x <= s)
         } else {
-            search(&|x| x < s)
+            first_not(nodes, from, |x| x < s)
         };
         if let Some(h) = hint {
             // s − tol grows with s: the next station's answers are all at or above it.
@@ -277,6 +274,18 @@ impl WaveSolution {
         (0..self.chain.links.len())
             .map(|i| 0.5 * (self.u[i].norm() + self.u[i + 1].norm()))
             .collect()
+    }
+}
+
+/// The first of `nodes` from `from` whose position does not satisfy `below` (true on a
+/// prefix of the nodes): a walk from `from`, else bisection.
+#[inline(always)]
+fn first_not(nodes: &[Node], from: Option<usize>, below: impl Fn(f64) -> bool) -> usize {
+    match from {
+        Some(h) => (h..nodes.len())
+            .find(|&i| !below(nodes[i].s))
+            .unwrap_or(nodes.len()),
+        None => nodes.partition_point(|nd| below(nd.s)),
     }
 }
 
