@@ -16,6 +16,7 @@ pub mod placement;
 #[cfg(test)]
 mod proptests;
 pub mod response;
+mod search;
 #[cfg(test)]
 mod second_method;
 pub mod sweep;

@@ -12,8 +12,9 @@
 use num_complex::Complex64 as C;
 
 use super::case::{Case, DampingMode, End, WaveOptions};
-use super::chain::{Chain, Link, Node, ToolAs};
+use super::chain::{Chain, Link, ToolAs};
 use super::element::{BarElement, Section};
+use super::search::first_not;
 use super::tridiag::{self, BlockTridiag};
 
 /// The Newton system: real and imaginary parts of each unknown form a pair, so each
@@ -112,14 +113,14 @@ impl WaveSolution {
         let nodes = &self.chain.nodes;
         let tol = 1e-9 * (1.0 + s.abs());
         let low = s - tol;
-        let start = first_not(nodes, hint.as_deref().copied(), |x| x < low);
+        let start = first_not(nodes, hint.as_deref().copied(), |n| n.s < low);
         // Every node below `start` is below s − tol, so below s: the walk for `idx`
         // starts there.
         let from = hint.is_some().then_some(start);
         let idx = if above {
-            first_not(nodes, from, |x| x <= s)
+            first_not(nodes, from, |n| n.s <= s)
         } else {
-            first_not(nodes, from, |x| x < s)
+            first_not(nodes, from, |n| n.s < s)
         };
         if let Some(h) = hint {
             // s − tol grows with s: the next station's answers are all at or above it.
@@ -274,18 +275,6 @@ impl WaveSolution {
         (0..self.chain.links.len())
             .map(|i| 0.5 * (self.u[i].norm() + self.u[i + 1].norm()))
             .collect()
-    }
-}
-
-/// The first of `nodes` from `from` whose position does not satisfy `below` (true on a
-/// prefix of the nodes): a walk from `from`, else bisection.
-#[inline(always)]
-fn first_not(nodes: &[Node], from: Option<usize>, below: impl Fn(f64) -> bool) -> usize {
-    match from {
-        Some(h) => (h..nodes.len())
-            .find(|&i| !below(nodes[i].s))
-            .unwrap_or(nodes.len()),
-        None => nodes.partition_point(|nd| below(nd.s)),
     }
 }
 

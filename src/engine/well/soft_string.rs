@@ -45,6 +45,7 @@
 
 use super::survey::{self, Survey, Vec3};
 use crate::engine::case::{Case, ComponentKind, Inclination, Violation};
+use crate::engine::search::first_not;
 use crate::engine::units::G;
 
 /// Longest element of the integration, m.
@@ -341,14 +342,9 @@ impl SoftString {
         let n = &self.nodes;
         let mut i = 0;
         s.map(|s| {
-            if i == 0 || n[i - 1].s < s {
-                while i < n.len() && n[i].s < s {
-                    i += 1;
-                }
-            } else {
-                // Behind the last one (or NaN): search.
-                i = n.partition_point(|x| x.s < s);
-            }
+            // Behind the last one (or NaN): search.
+            let walk = (i == 0 || n[i - 1].s < s).then_some(i);
+            i = first_not(n, walk, |x| x.s < s);
             self.tension_in(i, s)
         })
         .collect()
