@@ -1750,7 +1750,6 @@ mod tests {
             use Quantity::*;
             // Each station's own search, against the table's one pass.
             let static_load = profile.static_load.as_ref().expect("a static string");
-            let tension_at = |s: f64| static_load.tension_at(s);
             for (s, row) in profile.stations.iter().zip(&rows[1..]) {
                 let want = [
                     (0, units.from_si(Length, s.distance_from_bit)),
@@ -1761,7 +1760,10 @@ mod tests {
                     (7, units.from_si(Acceleration, s.acceleration(w))),
                     (8, s.acceleration_g(w)),
                     (9, units.from_si(Force, s.axial_force())),
-                    (10, units.from_si(Force, tension_at(s.distance_from_bit))),
+                    (
+                        10,
+                        units.from_si(Force, static_load.tension_at(s.distance_from_bit)),
+                    ),
                     (
                         11,
                         units.from_si(ForcePerLength, profile.normal_force(&case, s).unwrap()),
