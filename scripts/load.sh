@@ -90,25 +90,48 @@ status="$(curl -sS --max-time 30 -o "$WORK_DIR/check.json" -w '%{http_code}' \
     -H 'Content-Type: application/json' --data-binary "@$BODY" "$BASE/v1/response")"
 [[ "$status" == "200" ]] || { head -c 2000 "$WORK_DIR/check.json" >&2; echo >&2; die "POST /v1/response with the $EXAMPLE example answered $status, not 200"; }
 
-# Runs wrk and prints one summary line; keeps the full output beside it.
+# The server's CPU time so far, user and system, in clock ticks (fields 14 and 15 of
+# /proc/PID/stat, counted after the command name, which may hold spaces); empty where
+# there is no /proc.
+server_ticks() {
+    local stat
+    stat="$(cat "/proc/$SERVER_PID/stat" 2>/dev/null)" || return 0
+    stat="${stat##*) }"
+    # shellcheck disable=SC2086 # split into fields on purpose
+    set -- $stat
+    echo "${12} ${13}"
+}
+TICKS_PER_SECOND="$(getconf CLK_TCK 2>/dev/null || echo 100)"
+
+# Runs wrk and prints one summary line; keeps the full output beside it. The line ends
+# with the server's CPU time per request over the run (user + system): what a request
+# costs, which, unlike the rate, does not depend on how much of the machine wrk takes.
 # $1 label, $2 URL, rest: extra wrk arguments.
 run_wrk() {
-    local label=$1 url=$2 out
+    local label=$1 url=$2 out before after
     shift 2
     out="$WORK_DIR/wrk-${label//[^a-z0-9]/_}.txt"
     echo
     echo "== $label: wrk -t$LOAD_THREADS -c$LOAD_CONNECTIONS -d${LOAD_SECONDS}s --latency ${*:+$* }$url"
+    before="$(server_ticks)"
     timeout $((LOAD_SECONDS + 30)) \
         wrk "-t$LOAD_THREADS" "-c$LOAD_CONNECTIONS" "-d${LOAD_SECONDS}s" --timeout 10s --latency "$@" "$url" \
         | tee "$out"
-    awk -v label="$label" '
+    after="$(server_ticks)"
+    awk -v label="$label" -v before="$before" -v after="$after" -v hz="$TICKS_PER_SECOND" '
         /^ *50%/ { p50 = $2 }
         /^ *99%/ { p99 = $2 }
         /^Requests\/sec:/ { rps = $2 }
+        / requests in / { n = $1 + 0 }
         /^ *Non-2xx or 3xx responses:/ { bad = $NF }
         END {
             printf "SUMMARY %-22s requests/s %10s   p50 %9s   p99 %9s", label, rps, p50, p99
             if (bad != "") printf "   non-2xx: %s", bad
+            split(before, b, " "); split(after, a, " ")
+            if (n > 0 && before != "" && after != "")
+                printf "   server CPU/request %.3fms (user %.3f, system %.3f)", \
+                    1000 * (a[1] + a[2] - b[1] - b[2]) / hz / n, \
+                    1000 * (a[1] - b[1]) / hz / n, 1000 * (a[2] - b[2]) / hz / n
             printf "\n"
         }' "$out" | tee -a "$WORK_DIR/summary.txt"
 }
@@ -122,10 +145,11 @@ done
 run_wrk "GET /healthz" "$BASE/healthz"
 if ((LOAD_RUNS > 1)); then
     # wrk prints p99 with its unit (us, ms, s): compared in ms.
-    awk 'BEGIN { n = 0 }
+    awk 'BEGIN { n = 0; ncpu = 0 }
         /^SUMMARY POST/ {
             for (i = 1; i < NF; i++) {
                 if ($i == "requests/s") rps[n] = $(i + 1) + 0
+                if ($i == "CPU/request") { cpu[n] = $(i + 1) + 0; ncpu++ }
                 if ($i == "p99") {
                     v = $(i + 1); ms = v + 0
                     if (v ~ /us$/) ms /= 1000; else if (v !~ /ms$/) ms *= 1000
@@ -141,7 +165,9 @@ if ((LOAD_RUNS > 1)); then
         END {
             lo = hi = rps[0]
             for (i = 1; i < n; i++) { if (rps[i] < lo) lo = rps[i]; if (rps[i] > hi) hi = rps[i] }
-            printf "SUMMARY POST /v1/response, median of %d runs: requests/s %.2f (%.2f-%.2f)   p99 %.2fms\n", n, median(rps, n), lo, hi, median(p99, n)
+            printf "SUMMARY POST /v1/response, median of %d runs: requests/s %.2f (%.2f-%.2f)   p99 %.2fms", n, median(rps, n), lo, hi, median(p99, n)
+            if (ncpu == n) printf "   server CPU/request %.3fms", median(cpu, n)
+            printf "\n"
         }' "$WORK_DIR/summary.txt" >"$WORK_DIR/median.txt"
     cat "$WORK_DIR/median.txt" >>"$WORK_DIR/summary.txt"
 fi
