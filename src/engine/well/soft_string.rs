@@ -342,7 +342,8 @@ impl SoftString {
         let n = &self.nodes;
         let mut i = 0;
         s.map(|s| {
-            // Behind the last one (or NaN): search.
+            // Every node before the last answer lies below s: walk on from it. Behind
+            // it (or NaN), bisect.
             let walk = (i == 0 || n[i - 1].s < s).then_some(i);
             i = first_not(n, walk, |x| x.s < s);
             self.tension_in(i, s)
