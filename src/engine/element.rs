@@ -357,10 +357,12 @@ fn cot_csc(z: C) -> (C, C) {
     }
 }
 
-/// `(sin z, cos z)` from one `sin_cos` and one `exp_m1` (num-complex calls four
-/// transcendental functions for each); accurate for small `Im z` too.
+/// `(sin z, cos z)` from one `sincos` and one `exp_m1` (num-complex calls four
+/// transcendental functions for each); accurate for small `Im z` too. The sincos is
+/// [`libm`]'s (musl's, in Rust): glibc's saves and restores the rounding mode on every
+/// call, 17 ns against 9.5 here, and libm gives the same bits whatever the host's C library.
 fn sin_cos(z: C) -> (C, C) {
-    let (sx, cx) = z.re.sin_cos();
+    let (sx, cx) = libm::sincos(z.re);
     let em1 = z.im.exp_m1();
     let e = 1.0 + em1;
     let sh = 0.5 * em1 * (1.0 + 1.0 / e);
@@ -409,7 +411,8 @@ pub fn undamped_entries_at(stiff: f64, z: f64) -> (f64, f64, usize, f64) {
         let k12 = -stiff * (1.0 + z * z / 6.0);
         return (k11, k12, 0, z);
     }
-    let (s, c) = z.sin_cos();
+    // libm's sincos, as `sin_cos` above explains.
+    let (s, c) = libm::sincos(z);
     // J₀ from the same rounding as the entries: sin z > 0 on (2kπ, (2k+1)π). Near a
     // pole, floor(z/π) and the sign of sin z can disagree by one ulp; trusting the sign
     // keeps J(ω) = J₀ + s{K} monotone there.

@@ -50,23 +50,23 @@ pub struct Station {
 impl Station {
     /// Displacement amplitude, m.
     pub fn displacement(&self) -> f64 {
-        self.u.norm()
+        modulus(self.u)
     }
     /// Phase relative to the excitation, degrees in (−180, 180].
     pub fn phase_deg(&self) -> f64 {
-        if self.u.norm() == 0.0 {
+        if modulus(self.u) == 0.0 {
             0.0
         } else {
-            self.u.arg().to_degrees()
+            libm::atan2(self.u.im, self.u.re).to_degrees()
         }
     }
     /// Velocity amplitude ω|U|, m/s.
     pub fn velocity(&self, omega: f64) -> f64 {
-        omega * self.u.norm()
+        omega * modulus(self.u)
     }
     /// Acceleration amplitude ω²|U|, m/s².
     pub fn acceleration(&self, omega: f64) -> f64 {
-        omega * omega * self.u.norm()
+        omega * omega * modulus(self.u)
     }
     /// Acceleration amplitude in g.
     pub fn acceleration_g(&self, omega: f64) -> f64 {
@@ -74,8 +74,16 @@ impl Station {
     }
     /// Dynamic axial force amplitude, N.
     pub fn axial_force(&self) -> f64 {
-        self.n.norm()
+        modulus(self.n)
     }
+}
+
+/// `|v|` by a hypot, as `Complex::norm` takes it (no overflow for any finite phasor),
+/// but [`libm`]'s: the same bits whatever the host's C library, and cheaper here
+/// (6.1 ns against 7.8).
+#[inline]
+fn modulus(v: C) -> f64 {
+    libm::hypot(v.re, v.im)
 }
 
 /// The excitation as resolved.
