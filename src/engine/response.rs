@@ -54,7 +54,8 @@ impl Station {
     }
     /// Phase relative to the excitation, degrees in (−180, 180].
     pub fn phase_deg(&self) -> f64 {
-        if modulus(self.u) == 0.0 {
+        // |U| = 0 exactly when both parts are zero: no hypot needed to tell.
+        if self.u.re == 0.0 && self.u.im == 0.0 {
             0.0
         } else {
             libm::atan2(self.u.im, self.u.re).to_degrees()
