@@ -152,44 +152,72 @@ fn terms(w: C, counts: &[usize; 6]) -> usize {
         .unwrap_or(TERM_BUCKETS.len())]
 }
 
-/// `(Σ aₙ wⁿ, Σ bₙ wⁿ)` over the first `n` coefficients by Horner's rule, interleaved;
-/// dispatched to a fixed length for each term count the callers use, so that the loop
-/// unrolls (the element build is the wave solver's innermost work).
+/// `(Σ aₙ wⁿ, Σ bₙ wⁿ)` over the first `n` coefficients, dispatched to a fixed length
+/// for each term count the callers use, so that the evaluation unrolls (the element
+/// build is the wave solver's innermost work).
 #[inline(always)]
-fn horner2(a: &[f64], b: &[f64], n: usize, w: C) -> (C, C) {
+fn series2(a: &[f64], b: &[f64], n: usize, w: C) -> (C, C) {
     match n {
-        4 => horner2_fixed::<4>(a, b, w),
-        5 => horner2_fixed::<5>(a, b, w),
-        6 => horner2_fixed::<6>(a, b, w),
-        7 => horner2_fixed::<7>(a, b, w),
-        8 => horner2_fixed::<8>(a, b, w),
-        9 => horner2_fixed::<9>(a, b, w),
-        10 => horner2_fixed::<10>(a, b, w),
-        11 => horner2_fixed::<11>(a, b, w),
-        12 => horner2_fixed::<12>(a, b, w),
-        _ => {
-            let zero = C::new(0.0, 0.0);
-            a[..n]
-                .iter()
-                .zip(&b[..n])
-                .rev()
-                .fold((zero, zero), |(p, q), (&x, &y)| (p * w + x, q * w + y))
-        }
+        4 => series2_fixed::<4>(a, b, w),
+        5 => series2_fixed::<5>(a, b, w),
+        6 => series2_fixed::<6>(a, b, w),
+        7 => series2_fixed::<7>(a, b, w),
+        8 => series2_fixed::<8>(a, b, w),
+        9 => series2_fixed::<9>(a, b, w),
+        10 => series2_fixed::<10>(a, b, w),
+        11 => series2_fixed::<11>(a, b, w),
+        12 => series2_fixed::<12>(a, b, w),
+        17 => series2_fixed::<17>(a, b, w),
+        18 => series2_fixed::<18>(a, b, w),
+        _ => (horner(&a[..n], w), horner(&b[..n], w)),
     }
 }
 
 #[inline(always)]
-fn horner2_fixed<const N: usize>(a: &[f64], b: &[f64], w: C) -> (C, C) {
+fn series2_fixed<const N: usize>(a: &[f64], b: &[f64], w: C) -> (C, C) {
     let (a, b): (&[f64; N], &[f64; N]) = (
         a[..N].try_into().expect("N coefficients"),
         b[..N].try_into().expect("N coefficients"),
     );
-    let (mut pr, mut pi, mut qr, mut qi) = (0.0, 0.0, 0.0, 0.0);
-    for k in (0..N).rev() {
-        (pr, pi) = (pr * w.re - pi * w.im + a[k], pr * w.im + pi * w.re);
-        (qr, qi) = (qr * w.re - qi * w.im + b[k], qr * w.im + qi * w.re);
+    (estrin(a, w), estrin(b, w))
+}
+
+/// `Σ aₖ wᵏ` by Estrin's scheme: `a₀ + a₁w`, `a₂ + a₃w`, … then pairs of those with
+/// w², then with w⁴, and so on. Horner's rule is one chain of N − 1 dependent complex
+/// multiply-adds, and the element builds wait on it: the tree is ⌈log₂ N⌉ deep, and a
+/// baseline request took 4 % less time with it (alternating runs of the same loop).
+#[inline(always)]
+fn estrin<const N: usize>(a: &[f64; N], w: C) -> C {
+    let mut t = [C::new(0.0, 0.0); N];
+    let mut len = N.div_ceil(2);
+    // The first level's coefficients are real: two products, not four.
+    for (j, tj) in t.iter_mut().enumerate().take(len) {
+        *tj = match a.get(2 * j + 1) {
+            Some(&c) => C::new(a[2 * j] + c * w.re, c * w.im),
+            None => C::new(a[2 * j], 0.0),
+        };
     }
-    (C::new(pr, pi), C::new(qr, qi))
+    let mut p = w * w;
+    while len > 1 {
+        let half = len.div_ceil(2);
+        for j in 0..half {
+            t[j] = if 2 * j + 1 < len {
+                t[2 * j] + t[2 * j + 1] * p
+            } else {
+                t[2 * j]
+            };
+        }
+        len = half;
+        if len > 1 {
+            p = p * p;
+        }
+    }
+    t[0]
+}
+
+/// `Σ aₖ wᵏ` by Horner's rule (any length; the reference [`estrin`] is tested against).
+fn horner(a: &[f64], w: C) -> C {
+    a.iter().rev().fold(C::new(0.0, 0.0), |p, &x| p * w + x)
 }
 
 /// The square root of `v` with `Im ≥ 0`, algebraically (num-complex goes through polar
@@ -239,7 +267,7 @@ impl Section {
 
     /// Its element with damping per length `c`.
     ///
-    /// Forced inline, with the helpers it calls (`terms`, `horner2`, `cot_csc`,
+    /// Forced inline, with the helpers it calls (`terms`, `series2`, `cot_csc`,
     /// `sqrt_upper`): a build is a few dozen flops, called for every element several
     /// times a solve, and LLVM kept each a call. Inlined (with the block solve's
     /// `pivot_row`) they cut a baseline wave solve's instructions by 7 % (callgrind): the
@@ -252,7 +280,7 @@ impl Section {
         let (k11, k12) = if w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
             // z cot z and z csc z are entire in w = z² inside |w| < π²: no trigonometry.
             let n = terms(w, &SERIES_TERMS);
-            let (g, s) = horner2(&ZCOT, &ZCSC, n, w);
+            let (g, s) = series2(&ZCOT, &ZCSC, n, w);
             (g * self.stiff, -s * self.stiff)
         } else {
             let kappa = sqrt_upper(k2);
@@ -286,7 +314,7 @@ impl BarElement {
         if self.w.norm_sqr() <= SERIES_LIMIT * SERIES_LIMIT {
             let f = C::new(0.0, omega * self.h);
             let n = terms(self.w, &JACOBIAN_TERMS);
-            let (g, s) = horner2(&ZCOT_D, &ZCSC_D, n, self.w);
+            let (g, s) = series2(&ZCOT_D, &ZCSC_D, n, self.w);
             return (-f * g, f * s);
         }
         self.d_dc_trig(omega)
@@ -314,8 +342,8 @@ impl BarElement {
             let (tau, rest) = (t / self.h, (self.h - t) / self.h);
             let zcsc = -self.k12 * (self.h / self.ea);
             let n = terms(self.w, &FACTORIAL_TERMS);
-            let (sinc_t, cos_t) = horner2(&SINC, &COS, n, self.w * (tau * tau));
-            let (sinc_r, cos_r) = horner2(&SINC, &COS, n, self.w * (rest * rest));
+            let (sinc_t, cos_t) = series2(&SINC, &COS, n, self.w * (tau * tau));
+            let (sinc_r, cos_r) = series2(&SINC, &COS, n, self.w * (rest * rest));
             let u = (ua * (sinc_r * rest) + ub * (sinc_t * tau)) * zcsc;
             let n = (ub * cos_t - ua * cos_r) * zcsc * (self.ea / self.h);
             return (u, n);
@@ -657,6 +685,41 @@ mod tests {
             assert!((s - z.sin()).norm() <= 1e-14 * z.sin().norm().max(1e-300));
             assert!((c - z.cos()).norm() <= 1e-14 * z.cos().norm());
         }
+    }
+
+    #[test]
+    fn estrin_matches_horner_over_the_series_disc() {
+        // Every length the builds use, at points over |w| ≤ 1, on the element series and
+        // the interpolation's (alternating signs, fast decay).
+        let mut worst = 0.0f64;
+        for k in 0..200 {
+            let r = f64::from(k % 20 + 1) / 20.0;
+            let phase = 0.37 * f64::from(k);
+            let w = C::from_polar(r, phase);
+            for coef in [
+                &ZCOT[..],
+                &ZCSC[..],
+                &ZCOT_D[..],
+                &ZCSC_D[..],
+                &SINC[..],
+                &COS[..],
+            ] {
+                for n in [4, 5, 6, 7, 8, 9, 10, 11, 12, 17, 18] {
+                    if n > coef.len() {
+                        continue;
+                    }
+                    let (e, _) = series2(coef, coef, n, w);
+                    let h = horner(&coef[..n], w);
+                    let size: f64 = coef[..n]
+                        .iter()
+                        .enumerate()
+                        .map(|(i, c)| c.abs() * r.powi(i as i32))
+                        .sum();
+                    worst = worst.max((e - h).norm() / size);
+                }
+            }
+        }
+        assert!(worst <= 4.0 * f64::EPSILON, "worst {worst:e}");
     }
 
     #[test]
