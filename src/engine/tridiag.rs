@@ -49,10 +49,14 @@ pub fn solve_twisted(dl: &[C], d: &[C], du: &[C], b: &mut [C], work: &mut Vec<C>
             if !fits(r, dl[i - 1]) {
                 return None;
             }
-            let ri = r.inv();
+            // r ← d − dl du / r as d − (dl du r̄) / |r|²: the product is formed while
+            // 1/|r|² is, so the chain from pivot to pivot is one division deep.
+            let scale = 1.0 / r.norm_sqr();
+            let ri = r.conj() * scale;
             inv[i - 1] = ri;
             let f = dl[i - 1] * ri;
-            r = d[i] - f * du[i - 1];
+            let across = dl[i - 1] * du[i - 1] * r.conj();
+            r = d[i] - across * scale;
             y[i] = b[i] - f * y[i - 1];
         }
         if k <= n - 2 - m {
@@ -60,10 +64,12 @@ pub fn solve_twisted(dl: &[C], d: &[C], du: &[C], b: &mut [C], work: &mut Vec<C>
             if !fits(s, du[i]) {
                 return None;
             }
-            let si = s.inv();
+            let scale = 1.0 / s.norm_sqr();
+            let si = s.conj() * scale;
             inv[i + 1] = si;
             let g = du[i] * si;
-            s = d[i] - g * dl[i];
+            let across = du[i] * dl[i] * s.conj();
+            s = d[i] - across * scale;
             y[i] = b[i] - g * y[i + 1];
         }
     }
@@ -80,11 +86,17 @@ pub fn solve_twisted(dl: &[C], d: &[C], du: &[C], b: &mut [C], work: &mut Vec<C>
         return None;
     }
     b[m] = (b[m] - f * y[m - 1] - g * y[m + 1]) * gamma.inv();
-    for i in (0..m).rev() {
-        b[i] = (y[i] - du[i] * b[i + 1]) * inv[i];
-    }
-    for i in m + 1..n {
-        b[i] = (y[i] - dl[i - 1] * b[i - 1]) * inv[i];
+    // Back substitution outwards from the middle, both halves at once: each is a chain
+    // of dependent multiply-subtracts, and two independent chains overlap.
+    for k in 1..=m.max(n - 1 - m) {
+        if k <= m {
+            let i = m - k;
+            b[i] = (y[i] - du[i] * b[i + 1]) * inv[i];
+        }
+        if k < n - m {
+            let i = m + k;
+            b[i] = (y[i] - dl[i - 1] * b[i - 1]) * inv[i];
+        }
     }
     Some(b.iter().all(|x| x.is_finite()))
 }
@@ -485,50 +497,78 @@ impl BlockTridiag {
         // Rows 0..m downwards: upper[p] becomes G = D⁻¹U and b[p] its y. Rows n−1..m+1
         // upwards: lower[p] becomes H = D⁻¹L (the coupling below) and b[p] its z.
         let (top, bottom) = (m, n - 1 - m);
+        // Each chain carries its last row's pivot as adj(D) F and 1/det D (see `Pivot`).
+        let (mut above, mut below): (Option<Pivot>, Option<Pivot>) = (None, None);
         for k in 0..top.max(bottom) {
             if k < top {
                 let p = k;
-                let done = (p > 0).then(|| (&self.lower[p], &self.upper[p - 1], b[p - 1]));
-                let Some((g, y)) = pivot_row(self.diag[p], b[p], &self.upper[p], done) else {
+                let done = above.map(|prev| (&self.lower[p], prev, b[p - 1]));
+                let Some(row) = pivot_row(self.diag[p], b[p], &self.upper[p], done) else {
                     return false;
                 };
-                (self.upper[p], b[p]) = (g, y);
+                (self.upper[p], b[p]) = (row.factor(), row.y);
+                above = Some(row);
             }
             if k < bottom {
                 let p = n - 1 - k;
-                let done = (p + 1 < n).then(|| (&self.upper[p], &self.lower[p + 1], b[p + 1]));
-                let Some((h, z)) = pivot_row(self.diag[p], b[p], &self.lower[p], done) else {
+                let done = below.map(|prev| (&self.upper[p], prev, b[p + 1]));
+                let Some(row) = pivot_row(self.diag[p], b[p], &self.lower[p], done) else {
                     return false;
                 };
-                (self.lower[p], b[p]) = (h, z);
+                (self.lower[p], b[p]) = (row.factor(), row.y);
+                below = Some(row);
             }
         }
         // The middle row meets both eliminations.
         let (mut d, mut r) = (self.diag[m], b[m]);
-        if m > 0 {
-            fold_in(&mut d, &mut r, &self.lower[m], &self.upper[m - 1], b[m - 1]);
+        if let Some(prev) = above {
+            fold_in(&mut d, &mut r, &self.lower[m], prev, b[m - 1]);
         }
-        if m + 1 < n {
-            fold_in(&mut d, &mut r, &self.upper[m], &self.lower[m + 1], b[m + 1]);
+        if let Some(prev) = below {
+            fold_in(&mut d, &mut r, &self.upper[m], prev, b[m + 1]);
         }
         let Some(inv) = inverse(&d) else {
             return false;
         };
         b[m] = mul_vec(&inv, r);
-        for p in (0..m).rev() {
-            let gx = mul_vec(&self.upper[p], b[p + 1]);
-            b[p] = [b[p][0] - gx[0], b[p][1] - gx[1]];
-        }
-        for p in m + 1..n {
-            let hx = mul_vec(&self.lower[p], b[p - 1]);
-            b[p] = [b[p][0] - hx[0], b[p][1] - hx[1]];
+        // Outwards from the middle, both halves at once (two chains overlap).
+        for k in 1..=m.max(n - 1 - m) {
+            if k <= m {
+                let p = m - k;
+                let gx = mul_vec(&self.upper[p], b[p + 1]);
+                b[p] = [b[p][0] - gx[0], b[p][1] - gx[1]];
+            }
+            if k < n - m {
+                let p = m + k;
+                let hx = mul_vec(&self.lower[p], b[p - 1]);
+                b[p] = [b[p][0] - hx[0], b[p][1] - hx[1]];
+            }
         }
         b.iter().all(|v| v[0].is_finite() && v[1].is_finite())
     }
 }
 
+/// An eliminated row's pivot block D and its factor `F = D⁻¹ X` (X its coupling to the
+/// row not yet eliminated), kept as `adj(D) X` and `1/det D`: the next row's
+/// `C F = (C adj(D) X) / det D` is then formed while the reciprocal is, and the chain
+/// from pivot to pivot is one division deep instead of a division then two products.
+#[derive(Clone, Copy)]
+struct Pivot {
+    adj_far: [f64; 4],
+    rdet: f64,
+    /// The row's eliminated right-hand side, `D⁻¹ r`.
+    y: [f64; 2],
+}
+
+impl Pivot {
+    /// `F = D⁻¹ X`, stored for the back substitution.
+    fn factor(&self) -> [f64; 4] {
+        self.adj_far.map(|v| v * self.rdet)
+    }
+}
+
 /// A row of a block elimination: fold in its coupling to the row already eliminated
-/// (`done`: the coupling, that row's factor and right-hand side), then scale its
+/// (`done`: the coupling, that row's pivot and right-hand side), then scale its
 /// coupling to the row not yet eliminated (`far`) and its right-hand side by the inverse
 /// of its pivot block. None if that block is singular. Forced inline: it runs once per
 /// row of every Newton step, and as a call its blocks went by pointer through memory.
@@ -537,21 +577,32 @@ fn pivot_row(
     mut d: [f64; 4],
     mut r: [f64; 2],
     far: &[f64; 4],
-    done: Option<(&[f64; 4], &[f64; 4], [f64; 2])>,
-) -> Option<([f64; 4], [f64; 2])> {
-    if let Some((c, f, y)) = done {
-        fold_in(&mut d, &mut r, c, f, y);
+    done: Option<(&[f64; 4], Pivot, [f64; 2])>,
+) -> Option<Pivot> {
+    if let Some((c, prev, y)) = done {
+        fold_in(&mut d, &mut r, c, prev, y);
     }
-    let inv = inverse(&d)?;
-    Some((mul(&inv, far), mul_vec(&inv, r)))
+    let det = d[0] * d[3] - d[1] * d[2];
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let rdet = 1.0 / det;
+    let adj = [d[3], -d[1], -d[2], d[0]];
+    let ar = mul_vec(&adj, r);
+    Some(Pivot {
+        adj_far: mul(&adj, far),
+        rdet,
+        y: [ar[0] * rdet, ar[1] * rdet],
+    })
 }
 
-/// `d −= c f` and `r −= c y`: a row's pivot block and right-hand side after eliminating
-/// its coupling `c` to a row with factor `f` and right-hand side `y`.
-fn fold_in(d: &mut [f64; 4], r: &mut [f64; 2], c: &[f64; 4], f: &[f64; 4], y: [f64; 2]) {
-    let cf = mul(c, f);
+/// `d −= c F` and `r −= c y`: a row's pivot block and right-hand side after eliminating
+/// its coupling `c` to a row with pivot `prev` (factor F) and right-hand side `y`.
+#[inline(always)]
+fn fold_in(d: &mut [f64; 4], r: &mut [f64; 2], c: &[f64; 4], prev: Pivot, y: [f64; 2]) {
+    let cf = mul(c, &prev.adj_far);
     for k in 0..4 {
-        d[k] -= cf[k];
+        d[k] -= cf[k] * prev.rdet;
     }
     let cy = mul_vec(c, y);
     *r = [r[0] - cy[0], r[1] - cy[1]];
