@@ -502,7 +502,7 @@ impl BlockTridiag {
         for k in 0..top.max(bottom) {
             if k < top {
                 let p = k;
-                let done = above.map(|prev| (&self.lower[p], prev, b[p - 1]));
+                let done = above.map(|prev| (&self.lower[p], prev));
                 let Some(row) = pivot_row(self.diag[p], b[p], &self.upper[p], done) else {
                     return false;
                 };
@@ -511,7 +511,7 @@ impl BlockTridiag {
             }
             if k < bottom {
                 let p = n - 1 - k;
-                let done = below.map(|prev| (&self.upper[p], prev, b[p + 1]));
+                let done = below.map(|prev| (&self.upper[p], prev));
                 let Some(row) = pivot_row(self.diag[p], b[p], &self.lower[p], done) else {
                     return false;
                 };
@@ -522,10 +522,10 @@ impl BlockTridiag {
         // The middle row meets both eliminations.
         let (mut d, mut r) = (self.diag[m], b[m]);
         if let Some(prev) = above {
-            fold_in(&mut d, &mut r, &self.lower[m], prev, b[m - 1]);
+            fold_in(&mut d, &mut r, &self.lower[m], prev);
         }
         if let Some(prev) = below {
-            fold_in(&mut d, &mut r, &self.upper[m], prev, b[m + 1]);
+            fold_in(&mut d, &mut r, &self.upper[m], prev);
         }
         let Some(inv) = inverse(&d) else {
             return false;
@@ -568,7 +568,7 @@ impl Pivot {
 }
 
 /// A row of a block elimination: fold in its coupling to the row already eliminated
-/// (`done`: the coupling, that row's pivot and right-hand side), then scale its
+/// (`done`: the coupling and that row's pivot), then scale its
 /// coupling to the row not yet eliminated (`far`) and its right-hand side by the inverse
 /// of its pivot block. None if that block is singular. Forced inline: it runs once per
 /// row of every Newton step, and as a call its blocks went by pointer through memory.
@@ -577,10 +577,10 @@ fn pivot_row(
     mut d: [f64; 4],
     mut r: [f64; 2],
     far: &[f64; 4],
-    done: Option<(&[f64; 4], Pivot, [f64; 2])>,
+    done: Option<(&[f64; 4], Pivot)>,
 ) -> Option<Pivot> {
-    if let Some((c, prev, y)) = done {
-        fold_in(&mut d, &mut r, c, prev, y);
+    if let Some((c, prev)) = done {
+        fold_in(&mut d, &mut r, c, prev);
     }
     let det = d[0] * d[3] - d[1] * d[2];
     if det == 0.0 || !det.is_finite() {
@@ -597,14 +597,14 @@ fn pivot_row(
 }
 
 /// `d −= c F` and `r −= c y`: a row's pivot block and right-hand side after eliminating
-/// its coupling `c` to a row with pivot `prev` (factor F) and right-hand side `y`.
+/// its coupling `c` to the row of pivot `prev` (factor F, right-hand side y).
 #[inline(always)]
-fn fold_in(d: &mut [f64; 4], r: &mut [f64; 2], c: &[f64; 4], prev: Pivot, y: [f64; 2]) {
+fn fold_in(d: &mut [f64; 4], r: &mut [f64; 2], c: &[f64; 4], prev: Pivot) {
     let cf = mul(c, &prev.adj_far);
     for k in 0..4 {
         d[k] -= cf[k] * prev.rdet;
     }
-    let cy = mul_vec(c, y);
+    let cy = mul_vec(c, prev.y);
     *r = [r[0] - cy[0], r[1] - cy[1]];
 }
 
