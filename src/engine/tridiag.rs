@@ -582,12 +582,7 @@ fn pivot_row(
     if let Some((c, prev)) = done {
         fold_in(&mut d, &mut r, c, prev);
     }
-    let det = d[0] * d[3] - d[1] * d[2];
-    if det == 0.0 || !det.is_finite() {
-        return None;
-    }
-    let rdet = 1.0 / det;
-    let adj = [d[3], -d[1], -d[2], d[0]];
+    let (adj, rdet) = adjugate(&d)?;
     let ar = mul_vec(&adj, r);
     Some(Pivot {
         adj_far: mul(&adj, far),
@@ -608,14 +603,21 @@ fn fold_in(d: &mut [f64; 4], r: &mut [f64; 2], c: &[f64; 4], prev: Pivot) {
     *r = [r[0] - cy[0], r[1] - cy[1]];
 }
 
-/// The inverse of a 2×2 block, None if it is singular or not finite.
-fn inverse(d: &[f64; 4]) -> Option<[f64; 4]> {
+/// The adjugate of a 2×2 block and the reciprocal of its determinant (their product is
+/// the inverse), None if it is singular or not finite.
+#[inline(always)]
+fn adjugate(d: &[f64; 4]) -> Option<([f64; 4], f64)> {
     let det = d[0] * d[3] - d[1] * d[2];
     if det == 0.0 || !det.is_finite() {
         return None;
     }
-    let r = 1.0 / det;
-    Some([d[3] * r, -d[1] * r, -d[2] * r, d[0] * r])
+    Some(([d[3], -d[1], -d[2], d[0]], 1.0 / det))
+}
+
+/// The inverse of a 2×2 block, None if it is singular or not finite.
+fn inverse(d: &[f64; 4]) -> Option<[f64; 4]> {
+    let (adj, rdet) = adjugate(d)?;
+    Some(adj.map(|v| v * rdet))
 }
 
 #[cfg(test)]
