@@ -27,9 +27,11 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 /// Iteration budget of the self-consistent damping.
 pub const DEFAULT_MAX_ITERATIONS: usize = 200;
 /// Longest finite element, m. Exact (dynamic-stiffness) elements are exact for uniform
-/// damping; with amplitude-dependent damping the error is O(h²): 3 m gives 0.03 % of
-/// the peak on the baseline at μ = 0.2–1 (10 m: 0.3 %), inside the 0.1 % budget (tested).
-pub const DEFAULT_ELEMENT_LENGTH: f64 = 3.0;
+/// damping; with amplitude-dependent damping the answer's elements take it at two Gauss
+/// points, an error of O(h⁴): 6 m gives 0.009 % of the peak on the baseline at μ = 0.2
+/// (the mean-amplitude elements of the 3 m mesh before them: 0.027 %), inside the 0.1 %
+/// budget (tested).
+pub const DEFAULT_ELEMENT_LENGTH: f64 = 6.0;
 /// Station spacing of the wave model's profile, m (10 m; 30 ft in field units).
 pub const DEFAULT_SPACING_SI: f64 = 10.0;
 /// Station spacing of the wave model's profile in field units, ft.

@@ -23,14 +23,19 @@ pub struct BarElement {
     pub k11: C,
     /// Off-diagonal entry `−EAκ csc κh`, N/m.
     pub k12: C,
+    /// Correction for damping that varies linearly along the element (0 for uniform
+    /// damping, see [`Self::with_gradient`]), N/m: the diagonal is `k11 − g` at end a and
+    /// `k11 + g` at end b, and the axial force anywhere inside gains `g U`.
+    pub g: C,
     /// `(κh)²`.
     w: C,
 }
 
 /// `|w|` up to which the entries come from the power series in `w = (κh)²`: the series
 /// of `z cot z` and `z csc z` converge for `|w| < π²` with term ratio → `|w|/π²`, so at
-/// `|w| ≤ 1` the 18 terms below leave a tail under 3e-18. The 3 m elements of the
-/// default mesh have `|w|` ≈ 5e-3 at 19 Hz, up to ≈ 0.9 where the vibration dies.
+/// `|w| ≤ 1` the 18 terms below leave a tail under 3e-18. The 6 m elements of the
+/// default mesh have `|w|` ≈ 2e-2 at 19 Hz; past |w| = 1, where the vibration dies in
+/// a heavily damped string, the entries take the trigonometric form.
 const SERIES_LIMIT: f64 = 1.0;
 
 /// Taylor coefficients of `z cot z` in `w = z²`: `(−4)ⁿ B₂ₙ / (2n)!`.
@@ -288,7 +293,14 @@ impl Section {
             let s = kappa * ea;
             (s * cot, -s * csc)
         };
-        BarElement { ea, h, k11, k12, w }
+        BarElement {
+            ea,
+            h,
+            k11,
+            k12,
+            g: C::new(0.0, 0.0),
+            w,
+        }
     }
 }
 
@@ -296,6 +308,24 @@ impl BarElement {
     /// Build from rigidity `ea`, linear mass `m`, damping per length `c`, ω and length h.
     pub fn new(ea: f64, m: f64, c: f64, omega: f64, h: f64) -> Self {
         Section::new(ea, m, omega, h).element(c)
+    }
+
+    /// The element whose damping is this one's `c̄` on average but varies along it, with
+    /// `g = (√3/12) iωh (c₂ − c₁)` from its values `c₁`, `c₂` at the two Gauss points
+    /// (`t = h/2 ∓ h/(2√3)`): the fourth-order Magnus step of the bar's equations, whose
+    /// commutator term `(√3/12) h² [A₂, A₁]` is diagonal, split symmetrically around
+    /// the exact element at `c̄`. To first order in it the diagonal entries become
+    /// `k11 ∓ g` (the consistent damping matrix's `∫ iωc φ²` gives the same `∓g` for a
+    /// linear c) and the end forces gain `g U`.
+    pub fn with_gradient(mut self, g: C) -> Self {
+        self.g = g;
+        self
+    }
+
+    /// Diagonal entries at end a and end b, N/m.
+    #[inline]
+    pub fn diagonal(&self) -> (C, C) {
+        (self.k11 - self.g, self.k11 + self.g)
     }
 
     /// Wavenumber κ with Im κ ≥ 0, 1/m (from w = (κh)²; not stored: the assembly needs
@@ -345,7 +375,7 @@ impl BarElement {
             let (sinc_t, cos_t) = series2(&SINC, &COS, n, self.w * (tau * tau));
             let (sinc_r, cos_r) = series2(&SINC, &COS, n, self.w * (rest * rest));
             let u = (ua * (sinc_r * rest) + ub * (sinc_t * tau)) * zcsc;
-            let n = (ub * cos_t - ua * cos_r) * zcsc * (self.ea / self.h);
+            let n = (ub * cos_t - ua * cos_r) * zcsc * (self.ea / self.h) + self.g * u;
             return (u, n);
         }
         self.interpolate_trig(ua, ub, t)
@@ -356,16 +386,14 @@ impl BarElement {
         let kappa = self.kappa();
         let [(s_rest, c_rest), (s_t, c_t)] = ratios(kappa, [self.h - t, t], self.h);
         let u = ua * s_rest + ub * s_t;
-        let n = kappa * self.ea * (-ua * c_rest + ub * c_t);
+        let n = kappa * self.ea * (-ua * c_rest + ub * c_t) + self.g * u;
         (u, n)
     }
 
     /// End forces (tension at a, tension at b) for end displacements `ua`, `ub`.
     pub fn end_forces(&self, ua: C, ub: C) -> (C, C) {
-        (
-            -(self.k11 * ua + self.k12 * ub),
-            self.k12 * ua + self.k11 * ub,
-        )
+        let (ka, kb) = self.diagonal();
+        (-(ka * ua + self.k12 * ub), self.k12 * ua + kb * ub)
     }
 }
 

@@ -47,11 +47,12 @@ pub const MAX_CANDIDATES: usize = 5_000;
 /// `min_velocity`.
 pub const DEFAULT_MIN_DISPLACEMENT: f64 = 1e-3;
 
-/// Default longest element of the scan's mesh, m. With self-consistent damping exact
-/// elements of 10 m are within about 0.3 % of the mesh-converged amplitude on the
-/// baseline (case.rs, `DEFAULT_ELEMENT_LENGTH`), well inside the 1 % a placement
-/// decision needs, at a third of the cost of the 3 m default. The best candidate's
-/// profile is always solved on the case's own mesh.
+/// Default longest element of the scan's mesh, m. With self-consistent damping the
+/// two-point exact elements of this mesh (graded to 10–40 m) put the baseline's bit
+/// displacement within 3e-4 δ of a 0.75 m scan's at six tool positions from 100 to
+/// 3,000 m above the bit (the mean-amplitude elements before them: 8e-4 δ), well inside
+/// the 1 % a placement decision needs. The best candidate's profile is always solved on
+/// the case's own mesh (case.rs, `DEFAULT_ELEMENT_LENGTH`).
 pub const DEFAULT_SCAN_ELEMENT_LENGTH: f64 = 10.0;
 
 /// A tool end closer than this to a joint between components is put on the joint, m

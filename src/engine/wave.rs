@@ -8,6 +8,9 @@
 //! 10 km string at μ = 0.6 stays finite (tested). Self-consistent damping is a fixed
 //! point `X = max(|U|_elem, X_floor)`, solved by Newton's method on the
 //! block-tridiagonal system (a handful of solves where plain relaxation needs ~50).
+//! The answer's elements take the damping at their two Gauss points (a fourth-order
+//! Magnus step, see [`BarElement::with_gradient`]); the coarse meshes that start it take
+//! one mean amplitude per element.
 
 use num_complex::Complex64 as C;
 
@@ -65,7 +68,9 @@ pub struct WaveSolution {
     pub u: Vec<C>,
     /// The exact element of every link (None for springs and jumps).
     pub elements: Vec<Option<BarElement>>,
-    /// Amplitude X used in each link's Coulomb damping (δ for non-bar links), m.
+    /// Amplitudes X used in each link's Coulomb damping, m: `x[2i]` and `x[2i + 1]` at
+    /// link i's two Gauss points (both its mean amplitude on a coarse starting mesh; δ
+    /// for non-bar links).
     pub x: Vec<f64>,
     /// Iteration report.
     pub convergence: Convergence,
@@ -334,7 +339,8 @@ impl System {
 }
 
 /// Solve the wave model for `case` (its `aot` sets f and ΔP) with options `opts`.
-/// `start` optionally gives the initial amplitude per link (a warm start, m).
+/// `start` optionally gives the initial amplitude per link, or two per link as in
+/// [`WaveSolution::x`] (a warm start, m).
 pub fn solve(
     case: &Case,
     opts: &WaveOptions,
@@ -463,15 +469,16 @@ fn grading(case: &Case, coarse: &WaveSolution, h: f64) -> Vec<usize> {
 }
 
 /// Amplitude change over a coarse element, as a fraction of `√(X δ)`, above which the
-/// graded mesh cuts it to the finest elements. Against a 0.375 m reference on the
-/// baseline at μ 0.05/0.2/0.5/1 and uniform strings of 2, 4 and 8 km, the graded 3 m
-/// mesh's largest error is within 0.03 % of the peak on every case, as the uniform
-/// one's; its relative error where |U| exceeds 1 % of the peak is within 17 % of the
-/// uniform mesh's (4.1e-4 against 3.5e-4 on 8 km, lower on four cases). The baseline
-/// has 659 elements instead of 1,348.
-const GRADE_FULL: f64 = 0.02;
+/// graded mesh cuts it to the finest elements. With the two-point elements and the 6 m
+/// default, against a 0.375 m reference: the baseline at μ 0.2 has 338 elements (the
+/// uniform 6 m mesh 679) and a largest error of 8.6e-5 of the peak, 7.0e-4 relative
+/// where |U| exceeds 1 % of the peak; at μ 0.5 336 elements, 5.5e-5 and 3.8e-4; a
+/// uniform 4 km string 241 elements, 4.0e-6 and 8.4e-5 (tests below). Half these
+/// thresholds (the mean-amplitude elements' 3 m mesh had them) gave 384 elements on the
+/// baseline for the same largest error.
+const GRADE_FULL: f64 = 0.04;
 /// Above this, to elements of twice the finest length.
-const GRADE_HALF: f64 = 0.005;
+const GRADE_HALF: f64 = 0.01;
 /// Amplitude (fraction of δ) under which the scale stops shrinking: the floor's.
 const GRADE_FLOOR: f64 = 1e-4;
 
@@ -542,14 +549,26 @@ fn solve_chain(
     let floor = opts.x_floor * delta;
     let self_consistent =
         opts.damping == DampingMode::SelfConsistent && coef.iter().any(|&c| c > 0.0);
+    // The answer's elements take the damping at two points each; a coarse starting
+    // mesh keeps one mean amplitude per element (its own error is larger anyway, and it
+    // needs only to start the finer mesh inside Newton's basin).
+    let two_point = purpose == Purpose::Answer && coef.iter().any(|&c| c > 0.0);
+    #[cfg(test)]
+    let two_point = two_point && !tests_hook::MEAN_ELEMENTS.with(|h| h.get());
+    let gauss = if two_point {
+        gauss_weights(&chain, omega)
+    } else {
+        Vec::new()
+    };
 
     let mut x: Vec<f64> = match start {
-        Some(s) if s.len() == nl => s.iter().map(|&v| v.max(floor)).collect(),
-        _ => vec![delta; nl],
+        Some(s) if s.len() == nl => s.iter().flat_map(|&v| [v.max(floor); 2]).collect(),
+        Some(s) if s.len() == 2 * nl => s.iter().map(|&v| v.max(floor)).collect(),
+        _ => vec![delta; 2 * nl],
     };
     let mut elements = vec![None; nl];
-    // The amplitude each element was built with (NaN: not built).
-    let mut built = vec![f64::NAN; nl];
+    // The amplitudes each element was built with (NaN: not built).
+    let mut built = vec![f64::NAN; 2 * nl];
     let mut u = vec![C::new(0.0, 0.0); chain.nodes.len()];
     let ctx = Ctx {
         case,
@@ -561,6 +580,7 @@ fn solve_chain(
         omega,
         floor,
         purpose,
+        gauss: &gauss,
     };
     match initial {
         Some(u0) if self_consistent && u0.len() == u.len() => u.copy_from_slice(u0),
@@ -603,6 +623,89 @@ fn coulomb_coefficients(chain: &Chain, mu: f64, omega: f64) -> Vec<f64> {
             _ => 0.0,
         })
         .collect()
+}
+
+/// `√3 / 12`: the Gauss-point difference of the damping enters the element's diagonal
+/// as `∓g`, `g = (√3/12) iωh (c₂ − c₁)` (see [`BarElement::with_gradient`]).
+const GAUSS_GRADIENT: f64 = 0.144_337_567_297_406_43;
+
+/// Above this undamped `κ₀h`, the Gauss-point weights are the linear ones.
+const GAUSS_SHAPE_LIMIT: f64 = 1.5;
+
+/// Each link's weights `[P, Q]` for its Gauss points `t₁ = h (1/2 − √3/6)` and
+/// `t₂ = h − t₁`: `X₁ = |P U_a + Q U_b|`, `X₂ = |Q U_a + P U_b|`, from the undamped
+/// bar's shape `sin κ₀(h − t) / sin κ₀h`, `sin κ₀t / sin κ₀h` (exact for a bar that
+/// does not decay, and the second-order interpolation of |U| everywhere, where the
+/// linear one leaves an error of order (κh)² in X). Past κ₀h = 1.5 the linear weights.
+/// A run of identical links takes its weights once.
+fn gauss_weights(chain: &Chain, omega: f64) -> Vec<[f64; 2]> {
+    let t1 = 0.5 - 3f64.sqrt() / 6.0;
+    let linear = [1.0 - t1, t1];
+    let mut last: Option<(u64, u64, u64, [f64; 2])> = None;
+    chain
+        .links
+        .iter()
+        .map(|l| match l {
+            Link::Bar(b) => {
+                let key = (b.ea.to_bits(), b.m.to_bits(), b.h.to_bits());
+                if let Some((ea, m, h, w)) = last
+                    && (ea, m, h) == key
+                {
+                    return w;
+                }
+                let z = omega * (b.m / b.ea).sqrt() * b.h;
+                let w = if z > 1e-6 && z <= GAUSS_SHAPE_LIMIT {
+                    let sz = libm::sin(z);
+                    [libm::sin(z * (1.0 - t1)) / sz, libm::sin(z * t1) / sz]
+                } else {
+                    linear
+                };
+                last = Some((key.0, key.1, key.2, w));
+                w
+            }
+            _ => linear,
+        })
+        .collect()
+}
+
+/// Mean damping `c̄` and Gauss-point difference `c₂ − c₁` of a link with Coulomb
+/// coefficient `coef` and amplitudes `x1`, `x2` at its Gauss points. The exact
+/// `coef / X_k` give `c̄ = (coef/X̄) / (1 − ε²)` and `c₂ − c₁ = −(2coef/X̄) ε / (1 − ε²)`,
+/// `X̄ = (X₁ + X₂)/2`, `ε = (X₂ − X₁)/(X₁ + X₂)`; where the vibration dies (ε → ±1) they
+/// blow up and the step's linearisation with them, so the series are cut to
+/// `1 + ε² − ε⁴` and `ε (1 + ε² − 2ε⁴)`: exact to the order the element keeps, bounded.
+#[inline]
+fn coulomb(coef: f64, x1: f64, x2: f64) -> (f64, f64) {
+    let s = x1 + x2;
+    let e = (x2 - x1) / s;
+    let e2 = e * e;
+    let base = 2.0 * coef / s;
+    (
+        base * (1.0 + e2 - e2 * e2),
+        -2.0 * base * e * (1.0 + e2 - 2.0 * e2 * e2),
+    )
+}
+
+/// The gradients `(∂c̄/∂X_k, ∂(c₂ − c₁)/∂X_k)`, k = 1, 2, of [`coulomb`].
+#[inline]
+fn coulomb_gradient(coef: f64, x1: f64, x2: f64) -> ([f64; 2], [f64; 2]) {
+    let s = x1 + x2;
+    let e = (x2 - x1) / s;
+    let e2 = e * e;
+    let base = 2.0 * coef / s;
+    let f = 1.0 + e2 - e2 * e2;
+    let df = 2.0 * e - 4.0 * e * e2;
+    let q = e * (1.0 + e2 - 2.0 * e2 * e2);
+    let dq = 1.0 + 3.0 * e2 - 10.0 * e2 * e2;
+    // ∂base/∂X_k = −base/s; ∂ε/∂X₁ = −2X₂/s², ∂ε/∂X₂ = 2X₁/s².
+    let db = -base / s;
+    let de = [-2.0 * x2 / (s * s), 2.0 * x1 / (s * s)];
+    let mean = [db * f + base * df * de[0], db * f + base * df * de[1]];
+    let diff = [
+        -2.0 * (db * q + base * dq * de[0]),
+        -2.0 * (db * q + base * dq * de[1]),
+    ];
+    (mean, diff)
 }
 
 /// Each bar link's section at ω (None for the other links).
@@ -680,20 +783,43 @@ struct Ctx<'a> {
     omega: f64,
     floor: f64,
     purpose: Purpose,
+    /// Each link's Gauss-point weights `[P, Q]` (see [`gauss_weights`]); empty when
+    /// the elements take one mean amplitude.
+    gauss: &'a [[f64; 2]],
 }
 
 impl Ctx<'_> {
     fn amplitudes(&self, u: &[C], x: &mut [f64]) {
         let links = self.win.get().links();
+        if !self.gauss.is_empty() {
+            for i in links {
+                if self.coef[i] > 0.0 {
+                    let [x1, x2] = self.gauss_amplitudes(i, u);
+                    x[2 * i] = x1.max(self.floor);
+                    x[2 * i + 1] = x2.max(self.floor);
+                }
+            }
+            return;
+        }
         // |U| once per node: each is the end of two links.
         let mut below = abs(u[links.start]);
         for i in links {
             let above = abs(u[i + 1]);
             if self.coef[i] > 0.0 {
-                x[i] = (0.5 * (below + above)).max(self.floor);
+                let v = (0.5 * (below + above)).max(self.floor);
+                x[2 * i] = v;
+                x[2 * i + 1] = v;
             }
             below = above;
         }
+    }
+
+    /// |U| at link i's two Gauss points from its end displacements (not floored).
+    #[inline]
+    fn gauss_amplitudes(&self, i: usize, u: &[C]) -> [f64; 2] {
+        let [p, q] = self.gauss[i];
+        let (ua, ub) = (u[i], u[i + 1]);
+        [abs(ua * p + ub * q), abs(ua * q + ub * p)]
     }
 
     /// max |X(U) − built| / δ over the window, writing X(U) to `fresh` on the way (the
@@ -701,13 +827,28 @@ impl Ctx<'_> {
     fn residual(&self, u: &[C], built: &[f64], delta: f64, fresh: &mut [f64]) -> f64 {
         let mut worst = 0.0f64;
         let links = self.win.get().links();
+        if !self.gauss.is_empty() {
+            for i in links {
+                if self.coef[i] > 0.0 {
+                    let [x1, x2] = self.gauss_amplitudes(i, u);
+                    let (v1, v2) = (x1.max(self.floor), x2.max(self.floor));
+                    fresh[2 * i] = v1;
+                    fresh[2 * i + 1] = v2;
+                    worst = worst
+                        .max((v1 - built[2 * i]).abs())
+                        .max((v2 - built[2 * i + 1]).abs());
+                }
+            }
+            return worst / delta;
+        }
         let mut below = abs(u[links.start]);
         for i in links {
             let above = abs(u[i + 1]);
             if self.coef[i] > 0.0 {
                 let v = (0.5 * (below + above)).max(self.floor);
-                fresh[i] = v;
-                worst = worst.max((v - built[i]).abs());
+                fresh[2 * i] = v;
+                fresh[2 * i + 1] = v;
+                worst = worst.max((v - built[2 * i]).abs());
             }
             below = above;
         }
@@ -735,30 +876,38 @@ impl Ctx<'_> {
             let Link::Bar(b) = &self.chain.links[i] else {
                 continue;
             };
+            let (x1, x2) = (x[2 * i], x[2 * i + 1]);
             // Not built yet: `built` is NaN and the comparison fails.
-            if (built[i] - x[i]).abs() <= relative * x[i] {
+            if (built[2 * i] - x1).abs() <= relative * x1
+                && (built[2 * i + 1] - x2).abs() <= relative * x2
+            {
                 continue;
             }
-            // The element is a function of (EA, m, h, c): a neighbour built at the same
-            // amplitude with the same section and coefficient is the same element.
+            // The element is a function of (EA, m, h, c₁, c₂): a neighbour built at the
+            // same amplitudes with the same section and coefficient is the same element.
             let bits = |a: f64, b: f64| a.to_bits() == b.to_bits();
             let same = i > win.lo
-                && bits(built[i - 1], x[i])
+                && bits(built[2 * i - 2], x1)
+                && bits(built[2 * i - 1], x2)
                 && bits(self.coef[i - 1], self.coef[i])
                 && matches!(&self.chain.links[i - 1],
                     Link::Bar(p) if bits(p.ea, b.ea) && bits(p.m, b.m) && bits(p.h, b.h));
             elements[i] = if same {
                 elements[i - 1]
             } else {
-                let coulomb = if self.coef[i] > 0.0 {
-                    self.coef[i] / x[i]
-                } else {
-                    0.0
-                };
                 let section = self.sections[i].expect("a bar's section");
-                Some(section.element(self.visc + coulomb))
+                if self.coef[i] <= 0.0 {
+                    Some(section.element(self.visc))
+                } else if self.gauss.is_empty() {
+                    Some(section.element(self.visc + self.coef[i] / x1))
+                } else {
+                    let (mean, diff) = coulomb(self.coef[i], x1, x2);
+                    let g = C::new(0.0, GAUSS_GRADIENT * self.omega * b.h * diff);
+                    Some(section.element(self.visc + mean).with_gradient(g))
+                }
             };
-            built[i] = x[i];
+            built[2 * i] = x1;
+            built[2 * i + 1] = x2;
         }
     }
 
@@ -949,33 +1098,64 @@ impl Ctx<'_> {
         for i in win.links() {
             let (p, q) = (sys.dof[i] - dlo, sys.dof[i + 1] - dlo);
             let (ua, ub) = (u[i], u[i + 1]);
-            let (k11, k12, mut ra, mut rb) = match chain.links[i] {
+            let (ka, kb, k12, mut ra, mut rb) = match chain.links[i] {
                 Link::Bar(_) => {
                     let el = elements[i].expect("assembled");
-                    (
-                        el.k11,
-                        el.k12,
-                        el.k11 * ua + el.k12 * ub,
-                        el.k12 * ua + el.k11 * ub,
-                    )
+                    let (ka, kb) = el.diagonal();
+                    (ka, kb, el.k12, ka * ua + el.k12 * ub, el.k12 * ua + kb * ub)
                 }
                 Link::Spring { k, force, .. } => {
                     let kc = C::new(k, 0.0);
-                    (kc, -kc, kc * (ua - ub) + force, kc * (ub - ua) - force)
+                    (kc, kc, -kc, kc * (ua - ub) + force, kc * (ub - ua) - force)
                 }
                 Link::Jump { .. } => continue,
             };
             debug_assert_eq!(q, p + 1, "links couple consecutive unknowns");
-            let (mut pp, mut pq) = (real(k11), real(k12));
-            let (mut qp, mut qq) = (pq, pp);
-            if let Link::Bar(_) = chain.links[i] {
+            let (mut pp, mut pq) = (real(ka), real(k12));
+            let (mut qp, mut qq) = (pq, real(kb));
+            let outer = |blk: &mut [f64; 4], g: C, w: [f64; 2]| {
+                blk[0] += g.re * w[0];
+                blk[1] += g.re * w[1];
+                blk[2] += g.im * w[0];
+                blk[3] += g.im * w[1];
+            };
+            if let (Link::Bar(b), false) = (&chain.links[i], self.gauss.is_empty()) {
+                if self.coef[i] > 0.0 {
+                    // B: ∂/∂X_k of K(X) U through c̄ and g (two Gauss points, k = 1, 2),
+                    // and X' = ∂X_k/∂(Re U, Im U): X_k = |P U_a + Q U_b| (or Q, P).
+                    let el = elements[i].expect("assembled");
+                    let (x1, x2) = (used[2 * i], used[2 * i + 1]);
+                    let (dmean, ddiff) = coulomb_gradient(self.coef[i], x1, x2);
+                    let (d11, d12) = el.d_dc(self.omega);
+                    let (fa, fb) = (d11 * ua + d12 * ub, d12 * ua + d11 * ub);
+                    let gf = C::new(0.0, GAUSS_GRADIENT * self.omega * b.h);
+                    let [wp, wq] = self.gauss[i];
+                    for k in 0..2 {
+                        let ga = fa * dmean[k] - ua * gf * ddiff[k];
+                        let gb = fb * dmean[k] + ub * gf * ddiff[k];
+                        let gap = target[2 * i + k] - used[2 * i + k];
+                        ra += ga * gap;
+                        rb += gb * gap;
+                        let (pa, pb) = if k == 0 { (wp, wq) } else { (wq, wp) };
+                        let v = ua * pa + ub * pb;
+                        let m = abs(v);
+                        if m > self.floor {
+                            let unit = [v.re / m, v.im / m];
+                            outer(&mut pp, ga, [pa * unit[0], pa * unit[1]]);
+                            outer(&mut pq, ga, [pb * unit[0], pb * unit[1]]);
+                            outer(&mut qp, gb, [pa * unit[0], pa * unit[1]]);
+                            outer(&mut qq, gb, [pb * unit[0], pb * unit[1]]);
+                        }
+                    }
+                }
+            } else if let Link::Bar(_) = chain.links[i] {
                 let xa = 0.5 * (abs(ua) + abs(ub));
-                let gap = target[i] - used[i];
+                let gap = target[2 * i] - used[2 * i];
                 let moves = xa > self.floor;
                 if self.coef[i] > 0.0 && (moves || gap != 0.0) {
                     // B: ∂/∂X of K(X) U through the element's damping c = coef / X.
                     let el = elements[i].expect("assembled");
-                    let dcdx = -self.coef[i] / (used[i] * used[i]);
+                    let dcdx = -self.coef[i] / (used[2 * i] * used[2 * i]);
                     let (d11, d12) = el.d_dc(self.omega);
                     let gp = (d11 * ua + d12 * ub) * dcdx;
                     let gq = (d12 * ua + d11 * ub) * dcdx;
@@ -992,12 +1172,6 @@ impl Ctx<'_> {
                             }
                         };
                         let (wa, wb) = (unit(ua), unit(ub));
-                        let outer = |blk: &mut [f64; 4], g: C, w: [f64; 2]| {
-                            blk[0] += g.re * w[0];
-                            blk[1] += g.re * w[1];
-                            blk[2] += g.im * w[0];
-                            blk[3] += g.im * w[1];
-                        };
                         outer(&mut pp, gp, wa);
                         outer(&mut pq, gp, wb);
                         outer(&mut qp, gq, wa);
@@ -1082,24 +1256,27 @@ fn linear_solve(
     for i in win.links() {
         let (p, q) = (sys.dof[i], sys.dof[i + 1]);
         let (oa, ob) = (sys.off[i], sys.off[i + 1]);
-        let (k11, k12, force) = match chain.links[i] {
+        let (ka, kb, k12, force) = match chain.links[i] {
             Link::Bar(_) => {
                 let el = elements[i].expect("built");
-                (el.k11, el.k12, 0.0)
+                let (ka, kb) = el.diagonal();
+                (ka, kb, el.k12, 0.0)
             }
-            Link::Spring { k, force, .. } => (C::new(k, 0.0), C::new(-k, 0.0), force),
+            Link::Spring { k, force, .. } => {
+                (C::new(k, 0.0), C::new(k, 0.0), C::new(-k, 0.0), force)
+            }
             Link::Jump { .. } => continue,
         };
-        sys.d[p] += k11;
-        sys.d[q] = k11;
+        sys.d[p] += ka;
+        sys.d[q] = kb;
         sys.du[p] = k12;
         sys.dl[p] = k12;
         if oa == 0.0 && ob == 0.0 {
             sys.b[p] -= force;
             sys.b[q] = C::new(force, 0.0);
         } else {
-            sys.b[p] -= k11 * oa + k12 * ob + force;
-            sys.b[q] = -(k12 * oa + k11 * ob - force);
+            sys.b[p] -= ka * oa + k12 * ob + force;
+            sys.b[q] = -(k12 * oa + kb * ob - force);
         }
     }
     for i in win.lo..=win.hi {
@@ -1197,6 +1374,8 @@ mod tests_hook {
         /// Solve the last Newton trial on the window and then check the whole chain
         /// with a second solve, as before `LAST_STEP`.
         pub static NO_LAST_STEP: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+        /// The answer's elements take one mean amplitude each, as a starting mesh's.
+        pub static MEAN_ELEMENTS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
     }
 }
 
@@ -1281,12 +1460,15 @@ mod window_tests {
             )
             .expect("solves");
             let floor = opts.x_floor * delta;
-            let residual = (0..windowed.x.len())
+            let gauss = gauss_weights(&windowed.chain, case.aot.omega());
+            let residual = (0..windowed.chain.links.len())
                 .filter(|&i| matches!(windowed.chain.links[i], Link::Bar(_)))
-                .map(|i| {
-                    let x = (0.5 * (again.u[i].norm() + again.u[i + 1].norm())).max(floor);
-                    (x - windowed.x[i]).abs() / delta
+                .flat_map(|i| {
+                    let [p, q] = gauss[i];
+                    let (ua, ub) = (again.u[i], again.u[i + 1]);
+                    [(ua * p + ub * q, 2 * i), (ua * q + ub * p, 2 * i + 1)]
                 })
+                .map(|(v, k)| (v.norm().max(floor) - windowed.x[k]).abs() / delta)
                 .fold(0.0, f64::max);
             assert!(residual < opts.tolerance, "residual {residual:e}");
             // The far end is still: the string stuck long before it.
@@ -1367,17 +1549,105 @@ mod linear_at_nodes_tests {
 }
 
 #[cfg(test)]
+mod two_point_tests {
+    use super::*;
+    use crate::engine::case::Excitation;
+
+    #[test]
+    fn the_damping_gradients_are_the_derivatives() {
+        let coef = 3.7;
+        for (x1, x2) in [(1.0, 1.0), (1.0, 1.3), (2.0, 0.5), (1e-3, 0.9), (0.7, 1e-4)] {
+            let (dm, dd) = coulomb_gradient(coef, x1, x2);
+            for k in 0..2 {
+                let h = 1e-4 * if k == 0 { x1 } else { x2 };
+                let at = |d: f64| {
+                    if k == 0 {
+                        coulomb(coef, x1 + d, x2)
+                    } else {
+                        coulomb(coef, x1, x2 + d)
+                    }
+                };
+                let ((mp, dp), (mm, dmm)) = (at(h), at(-h));
+                let (fm, fd) = ((mp - mm) / (2.0 * h), (dp - dmm) / (2.0 * h));
+                // Central differences: truncation ~ (h/x)² = 1e-8, round-off ~ 1e-12.
+                let scale = coef / (x1 * x1 + x2 * x2);
+                let close = |f: f64, a: f64| (f - a).abs() <= 1e-6 * (a.abs() + scale);
+                assert!(close(fm, dm[k]), "{x1} {x2} mean {k}: {fm} vs {}", dm[k]);
+                assert!(close(fd, dd[k]), "{x1} {x2} diff {k}: {fd} vs {}", dd[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn equal_amplitudes_give_the_mean_element() {
+        // ε = 0: c̄ = coef / X and no gradient, bit for bit what a starting mesh builds.
+        for x in [1e-9, 0.3, 7.0] {
+            let (mean, diff) = coulomb(2.5, x, x);
+            assert_eq!(mean.to_bits(), (2.5 / x).to_bits());
+            assert_eq!(diff.abs().to_bits(), 0);
+        }
+        // Steeper amplitudes damp the lower Gauss point more: c₁ > c₂ when X₁ < X₂.
+        let (_, diff) = coulomb(1.0, 0.5, 1.5);
+        assert!(diff < 0.0);
+    }
+
+    #[test]
+    fn gauss_weights_interpolate_the_undamped_shape() {
+        // A bar vibrating undamped as sin κ₀s: |U| at the Gauss points is exact.
+        let case = crate::engine::case::samples::baseline()
+            .validate()
+            .expect("valid");
+        let omega = case.aot.omega();
+        let chain = Chain::build(&case, 40.0, Excitation::Displacement, ToolAs::Source);
+        let gauss = gauss_weights(&chain, omega);
+        let t1 = 0.5 - 3f64.sqrt() / 6.0;
+        let mut checked = 0;
+        for (i, link) in chain.links.iter().enumerate() {
+            let Link::Bar(b) = link else { continue };
+            let k0 = omega * (b.m / b.ea).sqrt();
+            if k0 * b.h > GAUSS_SHAPE_LIMIT {
+                assert_eq!(gauss[i].map(f64::to_bits), [1.0 - t1, t1].map(f64::to_bits));
+                continue;
+            }
+            let (s0, [p, q]) = (chain.nodes[i].s, gauss[i]);
+            let shape = |s: f64| (k0 * s + 0.3).sin();
+            let (ua, ub) = (shape(s0), shape(s0 + b.h));
+            let want = [shape(s0 + t1 * b.h), shape(s0 + (1.0 - t1) * b.h)];
+            let got = [p * ua + q * ub, q * ua + p * ub];
+            for k in 0..2 {
+                assert!(
+                    (got[k] - want[k]).abs() < 1e-12,
+                    "link {i}: {got:?} vs {want:?}"
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked > 50);
+    }
+}
+
+#[cfg(test)]
 mod newton_tests {
     use super::*;
     use crate::engine::case::samples;
 
-    /// One Newton step on the whole chain of `sol` from `u0`, with the elements built at
-    /// `used` and the target amplitudes `target`.
-    fn step(case: &Case, sol: &WaveSolution, u0: &[C], used: &[f64], target: &[f64]) -> Vec<C> {
+    /// Runs `f` with the assembly context of `sol`'s chain: two-point elements when
+    /// `two_point`, else one mean amplitude per element.
+    fn with_ctx<T>(
+        case: &Case,
+        sol: &WaveSolution,
+        two_point: bool,
+        f: impl FnOnce(&Ctx<'_>) -> T,
+    ) -> T {
         let opts = case.wave_options();
         let (omega, delta) = (case.aot.omega(), case.aot.delta());
         let coef = coulomb_coefficients(&sol.chain, case.well.friction_factor, omega);
         let sections = sections(&sol.chain, omega);
+        let gauss = if two_point {
+            gauss_weights(&sol.chain, omega)
+        } else {
+            Vec::new()
+        };
         let ctx = Ctx {
             case,
             chain: &sol.chain,
@@ -1388,20 +1658,35 @@ mod newton_tests {
             omega,
             floor: opts.x_floor * delta,
             purpose: Purpose::Answer,
+            gauss: &gauss,
         };
-        let mut built = vec![f64::NAN; used.len()];
-        let mut elements = vec![None; used.len()];
-        ctx.build(used, &mut built, &mut elements);
-        let mut sys = System::new(&sol.chain);
-        let mut u = u0.to_vec();
-        assert!(ctx.newton_step(&mut sys, &built, target, &elements, &mut u));
-        u
+        f(&ctx)
     }
 
-    fn amplitudes(sol: &WaveSolution, u: &[C], floor: f64) -> Vec<f64> {
-        (0..sol.chain.links.len())
-            .map(|i| (0.5 * (u[i].norm() + u[i + 1].norm())).max(floor))
-            .collect()
+    /// One Newton step on the whole chain of `sol` from `u0`, with the elements built at
+    /// `used` and the target amplitudes `target`.
+    fn step(
+        case: &Case,
+        sol: &WaveSolution,
+        two_point: bool,
+        u0: &[C],
+        (used, target): (&[f64], &[f64]),
+    ) -> Vec<C> {
+        with_ctx(case, sol, two_point, |ctx| {
+            let mut built = vec![f64::NAN; used.len()];
+            let mut elements = vec![None; sol.chain.links.len()];
+            ctx.build(used, &mut built, &mut elements);
+            let mut sys = System::new(&sol.chain);
+            let mut u = u0.to_vec();
+            assert!(ctx.newton_step(&mut sys, &built, target, &elements, &mut u));
+            u
+        })
+    }
+
+    fn amplitudes(case: &Case, sol: &WaveSolution, two_point: bool, u: &[C]) -> Vec<f64> {
+        let mut x = vec![case.aot.delta(); 2 * sol.chain.links.len()];
+        with_ctx(case, sol, two_point, |ctx| ctx.amplitudes(u, &mut x));
+        x
     }
 
     fn worst(a: &[C], b: &[C], delta: f64) -> f64 {
@@ -1413,14 +1698,32 @@ mod newton_tests {
 
     #[test]
     fn newton_steps_are_quadratic_and_stale_elements_enter_to_second_order() {
+        for two_point in [true, false] {
+            newton_is_quadratic(two_point);
+        }
+    }
+
+    /// The test above for two-point elements (an answer's) or mean-amplitude ones (a
+    /// starting mesh's).
+    fn newton_is_quadratic(two_point: bool) {
         let case = samples::baseline().validate().expect("valid");
         let opts = WaveOptions {
             element_length: 12.0,
             tolerance: 1e-12,
+            graded: false,
             ..case.wave_options()
         };
-        let sol = solve(&case, &opts, None).expect("solves");
-        assert!(sol.convergence.converged);
+        let purpose = if two_point {
+            Purpose::Answer
+        } else {
+            Purpose::Start
+        };
+        let sol = solve_mesh(&case, &opts, None, purpose).expect("solves");
+        assert!(
+            sol.convergence.converged,
+            "{two_point} {:?}",
+            sol.convergence
+        );
         let delta = case.aot.delta();
         let floor = opts.x_floor * delta;
         // A smooth perturbation of relative size eps where the string vibrates, the same
@@ -1439,8 +1742,8 @@ mod newton_tests {
         let mut errors = Vec::new();
         for eps in [1e-3, 1e-4] {
             let u0 = perturbed(eps);
-            let target = amplitudes(&sol, &u0, floor);
-            let consistent = step(&case, &sol, &u0, &target, &target);
+            let target = amplitudes(&case, &sol, two_point, &u0);
+            let consistent = step(&case, &sol, two_point, &u0, (&target, &target));
             let before = worst(&u0, &sol.u, delta);
             let after = worst(&consistent, &sol.u, delta);
             errors.push((before, after));
@@ -1451,17 +1754,21 @@ mod newton_tests {
                 .enumerate()
                 .map(|(i, x)| (x * (1.0 + 1e-3 * (i as f64 / 7.0).cos())).max(floor))
                 .collect();
-            let linearised = step(&case, &sol, &u0, &stale, &target);
+            let linearised = step(&case, &sol, two_point, &u0, (&stale, &target));
             let gap = worst(&linearised, &consistent, delta);
             assert!(
                 gap < 1e-2 * before,
-                "eps {eps}: stale {gap:e}, step {before:e}"
+                "two-point {two_point}, eps {eps}: stale {gap:e}, step {before:e}"
             );
         }
         // Quadratic: ten times closer before the step, about a hundred times after.
         let (r1, r2) = (errors[0].1 / errors[0].0, errors[1].1 / errors[1].0);
-        assert!(errors[0].1 < 0.1 * errors[0].0, "{errors:?}");
-        assert!(r2 < 0.3 * r1, "not quadratic: {errors:?}");
+        assert!(errors[0].1 < 0.1 * errors[0].0, "{two_point} {errors:?}");
+        assert!(
+            r2 < 0.3 * r1,
+            "two-point {two_point}: not quadratic: {errors:?}"
+        );
+        eprintln!("two-point {two_point}: {errors:?}");
     }
 }
 
@@ -1503,8 +1810,8 @@ mod graded_tests {
         (worst / peak, local)
     }
 
-    #[test]
-    fn the_graded_mesh_is_as_accurate_as_the_uniform_one_with_fewer_elements() {
+    /// The baseline at μ 0.2 and 0.5 and a uniform 4 km string.
+    fn accuracy_cases() -> Vec<(String, Case)> {
         let mut cases = Vec::new();
         for mu in [0.2, 0.5] {
             let mut spec = samples::baseline();
@@ -1517,20 +1824,118 @@ mod graded_tests {
                 .validate()
                 .expect("valid"),
         ));
+        cases
+    }
+
+    #[test]
+    fn the_graded_mesh_is_as_accurate_as_the_uniform_one_with_fewer_elements() {
+        let cases = accuracy_cases();
+        let h = crate::engine::case::DEFAULT_ELEMENT_LENGTH;
         for (name, case) in cases {
             let (reference, _) = profile(&case, 0.75, false);
-            let (uniform, n_uniform) = profile(&case, 3.0, false);
-            let (graded, n_graded) = profile(&case, 3.0, true);
+            let (uniform, n_uniform) = profile(&case, h, false);
+            let (graded, n_graded) = profile(&case, h, true);
             let (eu, lu) = errors(&uniform, &reference);
             let (eg, lg) = errors(&graded, &reference);
-            // Against 0.75 m, whose own error is a sixteenth of 3 m's.
+            eprintln!(
+                "{name}: uniform {n_uniform} {eu:.3e} {lu:.3e}, graded {n_graded} {eg:.3e} {lg:.3e}"
+            );
+            // Against 0.75 m, whose own error is 1/64 of 6 m's (fourth order). The
+            // graded mesh's coarse elements sit where |U| varies little, but in the
+            // decay its local error may reach twice the uniform mesh's.
             assert!(eg <= 1.1 * eu + 2e-5, "{name}: {eg:.3e} vs {eu:.3e}");
-            assert!(lg <= 1.2 * lu + 2e-5, "{name}: {lg:.3e} vs {lu:.3e}");
-            assert!(eg < 1e-3, "{name}: within 0.1 % of the peak");
+            assert!(lg <= 2.5 * lu + 2e-5, "{name}: {lg:.3e} vs {lu:.3e}");
+            assert!(eg < 2e-4, "{name}: within 0.02 % of the peak");
             assert!(
-                2 * n_graded < n_uniform,
+                lg < 1e-3,
+                "{name}: within 0.1 % where |U| > 1 % of the peak"
+            );
+            assert!(
+                5 * n_graded < 3 * n_uniform,
                 "{name}: {n_graded} elements against {n_uniform}"
             );
+        }
+    }
+
+    /// Errors of the uniform and graded meshes, mean-amplitude and two-point elements,
+    /// against a 0.375 m two-point reference (a probe: prints, asserts nothing).
+    #[test]
+    #[ignore]
+    fn two_point_errors() {
+        let cases = accuracy_cases();
+        for (name, case) in cases {
+            let (reference, _) = profile(&case, 0.375, false);
+            for mean in [true, false] {
+                tests_hook::MEAN_ELEMENTS.with(|h| h.set(mean));
+                for h in [3.0, 6.0] {
+                    for graded in [false, true] {
+                        let (p, n) = profile(&case, h, graded);
+                        let (e, l) = errors(&p, &reference);
+                        eprintln!(
+                            "{name}: mean {mean} h {h} graded {graded}: {n} elements, {e:.2e}, {l:.2e}"
+                        );
+                    }
+                }
+            }
+            tests_hook::MEAN_ELEMENTS.with(|h| h.set(false));
+        }
+    }
+
+    /// The default mesh of the baseline (runs of equal element lengths) and the errors
+    /// of the default graded and uniform meshes on the README's cases (a probe).
+    #[test]
+    #[ignore]
+    fn mesh_report() {
+        let case = samples::baseline().validate().expect("valid");
+        let sol = solve(&case, &case.wave_options(), None).expect("solves");
+        eprintln!(
+            "baseline: {} elements, {:?}",
+            sol.chain.bar_count(),
+            sol.convergence
+        );
+        // Runs of elements of the same class: ≤ 6 m, ≤ 12 m, longer.
+        let mut runs: Vec<(f64, u8, usize)> = Vec::new();
+        for (i, l) in sol.chain.links.iter().enumerate() {
+            if let Link::Bar(b) = l {
+                let class = if b.h <= 6.001 {
+                    6
+                } else if b.h <= 12.001 {
+                    12
+                } else {
+                    24
+                };
+                match runs.last_mut() {
+                    Some(r) if r.1 == class => r.2 += 1,
+                    _ => runs.push((sol.chain.nodes[i].s, class, 1)),
+                }
+            }
+        }
+        for (s, class, n) in runs {
+            eprintln!("  from {s:8.1} m: {n:4} elements of class {class} m");
+        }
+        let mut cases = Vec::new();
+        for mu in [0.05, 0.2, 0.5, 1.0] {
+            let mut spec = samples::baseline();
+            spec.well.friction_factor = mu;
+            cases.push((format!("baseline μ {mu}"), spec.validate().expect("valid")));
+        }
+        for len in [2_000.0, 4_000.0, 8_000.0] {
+            cases.push((
+                format!("{len} m"),
+                samples::uniform_above(len, 0.2, 30.0)
+                    .validate()
+                    .expect("valid"),
+            ));
+        }
+        for (name, case) in cases {
+            let (reference, _) = profile(&case, 0.375, false);
+            let mut line = format!("{name}:");
+            for (h, graded) in [(6.0, true), (6.0, false), (10.0, false), (12.0, false)] {
+                let (p, n) = profile(&case, h, graded);
+                let (e, l) = errors(&p, &reference);
+                line += &format!(" | h {h} graded {graded}: {n}, {e:.2e}, {l:.2e}");
+            }
+            eprintln!("{line}");
         }
     }
 

@@ -160,7 +160,7 @@ impl CaseParts<'_> {
             tolerance: m.tolerance,
             max_iterations: m.max_iterations.map(|n| n as usize),
             // Time domain: element_length is the time-domain mesh (its own default and
-            // checks, `time_options`); the comparison's wave model keeps its 3 m default.
+            // checks, `time_options`); the comparison's wave model keeps its 6 m default.
             element_length: if m.kind == Some(ModelType::TimeDomain) {
                 None
             } else {

@@ -346,20 +346,20 @@ pub struct Model {
     /// Wave: iteration budget of the self-consistent damping (default 200).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_iterations: Option<u32>,
-    /// Longest mesh element: m | ft. Wave: default 3 m (within 0.1 % of the
-    /// mesh-converged answer; with `mesh` graded, the element where the amplitude
-    /// varies). Time_domain: linear elements with lumped mass, default 1 m (3.2808 ft;
-    /// ≈ 0.3–0.4 % δ from the converged answer on the baseline), in [0.01, 1000] m and at
-    /// most λ/20 of the shortest wavelength at f; the comparison's wave model keeps its
-    /// own 3 m.
+    /// Longest mesh element: m | ft. Wave: default 6 m (exact elements that take the
+    /// Coulomb damping at two Gauss points each: within 0.1 % of the mesh-converged
+    /// answer; with `mesh` graded, the element where the amplitude varies).
+    /// Time_domain: linear elements with lumped mass, default 1 m (3.2808 ft; ≈ 0.3–0.4 %
+    /// δ from the converged answer on the baseline), in [0.01, 1000] m and at most λ/20
+    /// of the shortest wavelength at f; the comparison's wave model keeps its own 6 m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub element_length: Option<f64>,
     /// Wave: the mesh (default `graded`): `element_length` where |U| varies over an
-    /// element of the four times coarser start or its neighbour by more than 2 % of
-    /// √(X δ) (twice that length above 0.5 %) and in sensitive components; that start's
+    /// element of the four times coarser start or its neighbour by more than 4 % of
+    /// √(X δ) (twice that length above 1 %) and in sensitive components; that start's
     /// elements where |U| is smooth, where the string sticks and where there is no
     /// Coulomb damping. As accurate as `uniform` on the tested cases (the baseline within
-    /// 0.03 % of the peak of a 0.375 m mesh's answer both ways) with half its elements.
+    /// 0.012 % of the peak of a 0.375 m mesh's answer both ways) with half its elements.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<MeshType>,
     /// Time_domain: time step as a fraction of the explicit (CFL) stability limit
@@ -1046,7 +1046,7 @@ pub struct Criteria {
     /// Acceleration limit of every sensitive component, g (default: each component's own, else 20 g).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub acceleration_limit_g: Option<f64>,
-    /// Mesh element of the scan: m | ft (default 10 m, ≈0.3 % of the converged answer; the best profile uses the case's own mesh).
+    /// Mesh element of the scan: m | ft (default 10 m: on the baseline the bit displacement within 3e-4 δ of a 0.75 m scan's; the best profile uses the case's own mesh).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub element_length: Option<f64>,
     /// What ranks the candidates (default `effective_length`; `delivered_wob` needs the

@@ -10,7 +10,7 @@ async fn baseline_scan_is_finite_nontrivial_and_matches_a_plain_response_at_the_
     let tool = plain["excitation"]["position"].as_f64().unwrap();
     case["scan"] = json!({"positions": [100.0, 400.0, tool, 1500.0, 3000.0]});
     // The scan on the case's own mesh, so the figures are comparable exactly.
-    case["criteria"] = json!({"element_length": 3.0});
+    case["criteria"] = json!({"element_length": 6.0});
     let body = app.ok("/v1/placement", &case).await;
     let cands = body["candidates"].as_array().unwrap();
     assert_eq!(cands.len(), 5);

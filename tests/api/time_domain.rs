@@ -63,7 +63,7 @@ async fn baseline_comparison_reproduces_the_engine_headline() {
         Want {
             mu: 0.2,
             tool: -0.0030,
-            bit: -0.0009,
+            bit: -0.0007,
             largest: 0.039,
             largest_at: 1765.0,
             reach_td: 2055.0,
@@ -71,7 +71,7 @@ async fn baseline_comparison_reproduces_the_engine_headline() {
         },
         Want {
             mu: 0.5,
-            tool: 0.0048,
+            tool: 0.0049,
             bit: 0.0199,
             largest: 0.057,
             largest_at: 875.0,

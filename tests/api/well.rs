@@ -48,17 +48,19 @@ fn num(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
 }
 
-/// The recorded figures predate later solver work (series elements, the stuck-zone
-/// window), which moves answers within the solver's own tolerance (1e-6 δ on the
-/// amplitudes) but not their bits; so against the recording the check is that
-/// tolerance, and between the implicit and explicit default it is bit for bit.
+/// The figures were recorded before the soft-string normal force existed (5e87029) and
+/// re-recorded with `gen-golden.py --uniform` when the two-point elements moved every
+/// wave answer by the old mesh's error (3e-4 of the peak). Later solver work moves
+/// answers within the solver's own tolerance (1e-6 δ on the amplitudes) but not their
+/// bits; so against the recording the check is that tolerance, and between the
+/// implicit and explicit default it is bit for bit.
 #[tokio::test]
 async fn the_default_normal_force_leaves_every_example_unchanged() {
     let app = spawn_app().await;
     let golden: Value = serde_json::from_str(GOLDEN).unwrap();
     for (name, g) in golden.as_object().unwrap() {
-        // The recording was made on the uniform 3 m mesh (the graded default moves the
-        // answers within the mesh error, ~1e-5 of the peak force here).
+        // The recording was made on the uniform mesh (the graded default moves the
+        // answers within the mesh error, ~1e-4 of the peak force here).
         let mut g = g.clone();
         let request = &mut g["request"];
         if request["model"]["type"] != "paper" {
