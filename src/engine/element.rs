@@ -406,11 +406,20 @@ fn cot_csc(z: C) -> (C, C) {
         (c * inv, inv)
     } else {
         // q = e^{2iz}, |q| = e^{-2 Im z} ≪ 1.
-        let q = (C::i() * 2.0 * z).exp();
-        let e = (C::i() * z).exp();
+        let q = exp_i(z * 2.0);
+        let e = exp_i(z);
         let den = q - 1.0;
         (C::i() * (q + 1.0) / den, C::i() * 2.0 * e / den)
     }
+}
+
+/// `e^{iz} = e^{−Im z} (cos Re z + i sin Re z)` from one [`libm`] sincos (see
+/// [`sin_cos`]) and one `exp`: num-complex's `exp` calls glibc's sin and cos apart.
+#[inline]
+fn exp_i(z: C) -> C {
+    let (s, c) = libm::sincos(z.re);
+    let m = (-z.im).exp();
+    C::new(m * c, m * s)
 }
 
 /// `(sin z, cos z)` from one `sincos` and one `exp_m1` (num-complex calls four
@@ -438,10 +447,10 @@ fn ratios(kappa: C, ts: [f64; 2], h: f64) -> [(C, C); 2] {
             (st * inv, ct * inv)
         })
     } else {
-        let den = (C::i() * 2.0 * zh).exp() - 1.0;
+        let den = exp_i(zh * 2.0) - 1.0;
         ts.map(|t| {
-            let decay = (C::i() * kappa * (h - t)).exp(); // |·| = e^{-Im κ (h−t)} ≤ 1
-            let q_t = (C::i() * 2.0 * kappa * t).exp();
+            let decay = exp_i(kappa * (h - t)); // |·| = e^{-Im κ (h−t)} ≤ 1
+            let q_t = exp_i(kappa * (2.0 * t));
             (
                 decay * (q_t - 1.0) / den,
                 C::i() * decay * (q_t + 1.0) / den,
@@ -712,6 +721,24 @@ mod tests {
             let (s, c) = sin_cos(z);
             assert!((s - z.sin()).norm() <= 1e-14 * z.sin().norm().max(1e-300));
             assert!((c - z.cos()).norm() <= 1e-14 * z.cos().norm());
+        }
+    }
+
+    #[test]
+    fn exp_i_matches_the_library() {
+        for z in [
+            C::new(0.3, 5.0),
+            C::new(-2.0, 7.5),
+            C::new(100.0, 40.0),
+            C::new(1e-7, 700.0),
+            C::new(3.0, 0.0),
+        ] {
+            let want = (C::i() * z).exp();
+            let got = exp_i(z);
+            assert!(
+                (got - want).norm() <= 4e-16 * want.norm(),
+                "{z}: {got} vs {want}"
+            );
         }
     }
 
