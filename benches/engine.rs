@@ -24,7 +24,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 /// The paper's Table 3 baseline string (SI), AOT-3, μ = 0.2, default model settings
-/// (wave model, displacement excitation, self-consistent damping, 3 m elements).
+/// (wave model, displacement excitation, self-consistent damping, graded 6 m mesh).
 fn baseline() -> Case {
     baseline_spec().validate().expect("the baseline is valid")
 }
