@@ -547,12 +547,12 @@ fn solve_chain(
     let coef = coulomb_coefficients(&chain, mu, omega);
     let sections = sections(&chain, omega);
     let floor = opts.x_floor * delta;
-    let self_consistent =
-        opts.damping == DampingMode::SelfConsistent && coef.iter().any(|&c| c > 0.0);
+    let coulomb_damped = coef.iter().any(|&c| c > 0.0);
+    let self_consistent = opts.damping == DampingMode::SelfConsistent && coulomb_damped;
     // The answer's elements take the damping at two points each; a coarse starting
     // mesh keeps one mean amplitude per element (its own error is larger anyway, and it
     // needs only to start the finer mesh inside Newton's basin).
-    let two_point = purpose == Purpose::Answer && coef.iter().any(|&c| c > 0.0);
+    let two_point = purpose == Purpose::Answer && coulomb_damped;
     #[cfg(test)]
     let two_point = two_point && !tests_hook::MEAN_ELEMENTS.with(|h| h.get());
     let gauss = if two_point {
@@ -668,6 +668,13 @@ fn gauss_weights(chain: &Chain, omega: f64) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// U at a link's two Gauss points from its weights `[P, Q]` and end displacements:
+/// `[P U_a + Q U_b, Q U_a + P U_b]`.
+#[inline]
+fn gauss_points([p, q]: [f64; 2], ua: C, ub: C) -> [C; 2] {
+    [ua * p + ub * q, ua * q + ub * p]
+}
+
 /// Mean damping `c̄` and Gauss-point difference `c₂ − c₁` of a link with Coulomb
 /// coefficient `coef` and amplitudes `x1`, `x2` at its Gauss points. The exact
 /// `coef / X_k` give `c̄ = (coef/X̄) / (1 − ε²)` and `c₂ − c₁ = −(2coef/X̄) ε / (1 − ε²)`,
@@ -676,23 +683,26 @@ fn gauss_weights(chain: &Chain, omega: f64) -> Vec<[f64; 2]> {
 /// `1 + ε² − ε⁴` and `ε (1 + ε² − 2ε⁴)`: exact to the order the element keeps, bounded.
 #[inline]
 fn coulomb(coef: f64, x1: f64, x2: f64) -> (f64, f64) {
-    let s = x1 + x2;
-    let e = (x2 - x1) / s;
+    let (_, e, base) = coulomb_terms(coef, x1, x2);
     let e2 = e * e;
-    let base = 2.0 * coef / s;
     (
         base * (1.0 + e2 - e2 * e2),
         -2.0 * base * e * (1.0 + e2 - 2.0 * e2 * e2),
     )
 }
 
+/// `(X₁ + X₂, ε, coef / X̄)` of [`coulomb`] and its gradient.
+#[inline]
+fn coulomb_terms(coef: f64, x1: f64, x2: f64) -> (f64, f64, f64) {
+    let s = x1 + x2;
+    (s, (x2 - x1) / s, 2.0 * coef / s)
+}
+
 /// The gradients `(∂c̄/∂X_k, ∂(c₂ − c₁)/∂X_k)`, k = 1, 2, of [`coulomb`].
 #[inline]
 fn coulomb_gradient(coef: f64, x1: f64, x2: f64) -> ([f64; 2], [f64; 2]) {
-    let s = x1 + x2;
-    let e = (x2 - x1) / s;
+    let (s, e, base) = coulomb_terms(coef, x1, x2);
     let e2 = e * e;
-    let base = 2.0 * coef / s;
     let f = 1.0 + e2 - e2 * e2;
     let df = 2.0 * e - 4.0 * e * e2;
     let q = e * (1.0 + e2 - 2.0 * e2 * e2);
@@ -817,9 +827,7 @@ impl Ctx<'_> {
     /// |U| at link i's two Gauss points from its end displacements (not floored).
     #[inline]
     fn gauss_amplitudes(&self, i: usize, u: &[C]) -> [f64; 2] {
-        let [p, q] = self.gauss[i];
-        let (ua, ub) = (u[i], u[i + 1]);
-        [abs(ua * p + ub * q), abs(ua * q + ub * p)]
+        gauss_points(self.gauss[i], u[i], u[i + 1]).map(abs)
     }
 
     /// max |X(U) − built| / δ over the window, writing X(U) to `fresh` on the way (the
@@ -1119,8 +1127,15 @@ impl Ctx<'_> {
                 blk[2] += g.im * w[0];
                 blk[3] += g.im * w[1];
             };
-            if let (Link::Bar(b), false) = (&chain.links[i], self.gauss.is_empty()) {
-                if self.coef[i] > 0.0 {
+            let two_point = !self.gauss.is_empty() && self.coef[i] > 0.0;
+            if let (Link::Bar(b), true) = (&chain.links[i], two_point) {
+                let points = gauss_points(self.gauss[i], ua, ub);
+                let mags = points.map(abs);
+                let gap = [0, 1].map(|k| target[2 * i + k] - used[2 * i + k]);
+                // A link stuck at X_floor on both points, at its build amplitudes, adds
+                // nothing: skip its derivatives, as the mean-amplitude branch below does.
+                let moves = mags.map(|m| m > self.floor);
+                if moves.contains(&true) || gap.iter().any(|&g| g != 0.0) {
                     // B: ∂/∂X_k of K(X) U through c̄ and g (two Gauss points, k = 1, 2),
                     // and X' = ∂X_k/∂(Re U, Im U): X_k = |P U_a + Q U_b| (or Q, P).
                     let el = elements[i].expect("assembled");
@@ -1133,13 +1148,11 @@ impl Ctx<'_> {
                     for k in 0..2 {
                         let ga = fa * dmean[k] - ua * gf * ddiff[k];
                         let gb = fb * dmean[k] + ub * gf * ddiff[k];
-                        let gap = target[2 * i + k] - used[2 * i + k];
-                        ra += ga * gap;
-                        rb += gb * gap;
+                        ra += ga * gap[k];
+                        rb += gb * gap[k];
                         let (pa, pb) = if k == 0 { (wp, wq) } else { (wq, wp) };
-                        let v = ua * pa + ub * pb;
-                        let m = abs(v);
-                        if m > self.floor {
+                        let (v, m) = (points[k], mags[k]);
+                        if moves[k] {
                             let unit = [v.re / m, v.im / m];
                             outer(&mut pp, ga, [pa * unit[0], pa * unit[1]]);
                             outer(&mut pq, ga, [pb * unit[0], pb * unit[1]]);
@@ -1464,9 +1477,8 @@ mod window_tests {
             let residual = (0..windowed.chain.links.len())
                 .filter(|&i| matches!(windowed.chain.links[i], Link::Bar(_)))
                 .flat_map(|i| {
-                    let [p, q] = gauss[i];
-                    let (ua, ub) = (again.u[i], again.u[i + 1]);
-                    [(ua * p + ub * q, 2 * i), (ua * q + ub * p, 2 * i + 1)]
+                    let [v1, v2] = gauss_points(gauss[i], again.u[i], again.u[i + 1]);
+                    [(v1, 2 * i), (v2, 2 * i + 1)]
                 })
                 .map(|(v, k)| (v.norm().max(floor) - windowed.x[k]).abs() / delta)
                 .fold(0.0, f64::max);
